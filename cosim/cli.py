@@ -1,0 +1,88 @@
+"""Command line: ``cosim run | validate | schema | dem-worker``.
+
+The only place that turns exceptions into exit codes: 0 success, 2 bad input
+(every problem listed, nothing written), 1 a failure while running (results
+up to the last completed step stay on disk).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from . import __version__
+from .errors import ConfigError, CosimError
+
+
+def _fail(exc: Exception, code: int) -> None:
+    click.echo(f"error: {exc}", err=True)
+    sys.exit(code)
+
+
+@click.group()
+@click.version_option(__version__, prog_name="cosim")
+def main() -> None:
+    """cosim: train–ballasted track–subgrade co-simulation (hybrid MBD–DEM–FDM)."""
+
+
+@main.command()
+@click.argument("config", type=click.Path(dir_okay=False))
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="results file (default runs/<config name>.h5)")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="override a scene key by dotted path, e.g. --set speed_kmh=350 (repeatable)")
+@click.option("--quiet", is_flag=True, help="no progress bar and no summary")
+def run(config, out, overrides, quiet):
+    """Run the scene CONFIG and write an HDF5 results file."""
+    from .config.scene import load_scene
+    from .runner import run as run_scene
+
+    try:
+        scene = load_scene(config, list(overrides))
+        out = out or str(Path("runs") / (Path(config).stem + ".h5"))
+        summary = run_scene(scene, out, progress=not quiet)
+    except ConfigError as exc:
+        _fail(exc, 2)
+    except CosimError as exc:
+        _fail(exc, 1)
+    except KeyboardInterrupt:
+        click.echo("interrupted: results so far are kept in the output file", err=True)
+        sys.exit(130)
+    if not quiet:
+        click.echo(f"wrote {summary.path}: {summary.steps} steps, {summary.simulated_s:.4f} s simulated in "
+                   f"{summary.wall_s:.2f} s wall ({summary.wall_per_simulated_s:.2f} s per simulated s)")
+        for line in summary.measures.get("table", "").splitlines():
+            click.echo(line)
+
+
+@main.command()
+@click.argument("config", type=click.Path(dir_okay=False))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="override a key (repeatable)")
+def validate(config, overrides):
+    """Check the scene CONFIG without running it."""
+    from .config.scene import load_scene
+    from .runner import Simulation
+
+    try:
+        scene = load_scene(config, list(overrides))
+        Simulation(scene)  # also checks the step against stability limits
+    except ConfigError as exc:
+        _fail(exc, 2)
+    except CosimError as exc:
+        _fail(exc, 1)
+    click.echo(f"{config}: valid ({scene.n_sleepers} sleepers, {scene.n_steps} steps of {scene.cfg.dt_s:g} s)")
+
+
+@main.command()
+@click.option("--format", "fmt", type=click.Choice(["text", "markdown"]), default="text")
+def schema(fmt):
+    """List every scene key with its unit, default and allowed range."""
+    from .config.docs import render
+
+    click.echo(render(fmt))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,86 @@
+"""Consistency checks across keys (geometry that must add up).
+
+Each check reads the resolved dict and skips itself when a value it needs is
+already invalid (``None``), so one bad key does not hide the others.
+"""
+
+from __future__ import annotations
+
+from ..errors import Problem
+from .scene_schema import HISTORY_CHOICES
+
+
+def consistency_problems(r: dict) -> list[Problem]:
+    """All cross-key problems of a resolved scene."""
+    out: list[Problem] = []
+    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load):
+        try:
+            out += check(r)
+        except (TypeError, KeyError, AttributeError):
+            continue  # an input of this check is already reported as invalid
+    return out
+
+
+def _n_sleepers(r):
+    return sum(z["sleepers"] for z in r["track"]["zones"])
+
+
+def _track_length(r):
+    t = r["track"]
+    total = _n_sleepers(r) * t["sleeper_spacing_m"]
+    if t["length_m"] is not None and abs(total - t["length_m"]) > 1e-6 * max(total, 1.0):
+        return [Problem("track.length_m", t["length_m"],
+                        f"the zones give {_n_sleepers(r)} sleepers x {t['sleeper_spacing_m']} m = {total:g} m; "
+                        "make the zones add up to the track length")]
+    return []
+
+
+def _rail_extent(r):
+    a = r["track"]["sleeper_spacing_m"]
+    return 0.5 * a, (_n_sleepers(r) - 0.5) * a
+
+
+def _rail_extent_checks(r):
+    lo, hi = _rail_extent(r)
+    out = []
+    for i, ob in enumerate(r["outputs"]["observe"]):
+        if ob["x_m"] is not None and not lo <= ob["x_m"] <= hi:
+            out.append(Problem(f"outputs.observe[{i}].x_m", ob["x_m"],
+                               f"expected a position on the rails, {lo:g} to {hi:g} m"))
+    loads = r.get("loads")
+    if loads:
+        x0 = loads["start_x_m"]
+        if not lo <= x0 <= hi:
+            out.append(Problem("loads.start_x_m", x0, f"expected a position on the rails, {lo:g} to {hi:g} m"))
+        tail = max((w["offset_m"] for w in loads["wheels"]), default=0.0)
+        if x0 - tail < lo:
+            out.append(Problem("loads.wheels", f"last wheel {tail:g} m behind",
+                               f"all wheels must start on the rails: start_x_m ({x0:g}) minus the largest "
+                               f"offset must be >= {lo:g} m"))
+        end = x0 + r["run_length_m"] if r["duration_s"] is None else x0 + r["duration_s"] * r["speed_kmh"] / 3.6
+        if end > hi:
+            out.append(Problem("run_length_m" if r["duration_s"] is None else "duration_s",
+                               r["run_length_m"] if r["duration_s"] is None else r["duration_s"],
+                               f"the leading load would run off the rails (reaches {end:.2f} m, rails end at "
+                               f"{hi:g} m)"))
+    return out
+
+
+def _histories(r):
+    bad = [h for h in r["outputs"]["histories"] if h not in HISTORY_CHOICES]
+    if bad:
+        return [Problem("outputs.histories", bad, "expected items from " + ", ".join(HISTORY_CHOICES))]
+    return []
+
+
+def _dt_vs_duration(r):
+    dur = r["duration_s"] if r["duration_s"] is not None else r["run_length_m"] / (r["speed_kmh"] / 3.6)
+    if r["dt_s"] >= dur:
+        return [Problem("dt_s", r["dt_s"], f"expected a step shorter than the simulated time ({dur:g} s)")]
+    return []
+
+
+def _needs_load(r):
+    if not r.get("loads") and not r.get("vehicle"):
+        return [Problem("loads", None, "a scene needs moving loads (loads:) or a vehicle (vehicle:)")]
+    return []

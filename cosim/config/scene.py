@@ -1,0 +1,102 @@
+"""Load a scene: YAML -> overrides -> validation -> frozen dataclasses.
+
+Every problem (unknown keys, types, ranges and geometric consistency) is
+collected and raised together as one :class:`~cosim.errors.ConfigError`
+before anything is built or written.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..errors import ConfigError, Problem
+from .checks import consistency_problems
+from .overrides import apply_overrides
+from .scene_schema import SCENE
+from .validate import freeze, resolve
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene.
+
+    Attributes
+    ----------
+    cfg : frozen dataclass
+        The scene; attributes mirror the keys (``cfg.track.fastener.kz_N_m``).
+    resolved : dict
+        The same as plain data with all defaults filled in (recorded in results).
+    source : str
+        Path of the YAML file, or ``"<dict>"``.
+    """
+
+    cfg: Any
+    resolved: dict
+    source: str = "<dict>"
+
+    @property
+    def speed_m_s(self) -> float:
+        """Running speed in m/s."""
+        return self.cfg.speed_kmh / 3.6
+
+    @property
+    def n_sleepers(self) -> int:
+        return sum(z.sleepers for z in self.cfg.track.zones)
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated time: ``duration_s`` or the time to travel ``run_length_m``."""
+        if self.cfg.duration_s is not None:
+            return self.cfg.duration_s
+        return self.cfg.run_length_m / self.speed_m_s
+
+    @property
+    def n_steps(self) -> int:
+        return max(1, int(round(self.duration_s / self.cfg.dt_s)))
+
+    def zone_of_sleeper(self, attribute: str) -> list[str]:
+        """Per-sleeper value of a zone attribute (``sleeper``, ``ballast`` or ``subgrade``)."""
+        out: list[str] = []
+        for z in self.cfg.track.zones:
+            out += [getattr(z, attribute)] * z.sleepers
+        return out
+
+
+def read_yaml(path: str | Path) -> dict:
+    """Read a YAML mapping; unreadable files become a :class:`ConfigError`."""
+    try:
+        with open(path) as fh:
+            raw = yaml.safe_load(fh)
+    except OSError as exc:
+        raise ConfigError([Problem("<file>", str(path), f"cannot read the file: {exc.strerror}")]) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError([Problem("<file>", str(path), f"not valid YAML: {exc}")]) from None
+    return {} if raw is None else raw
+
+
+def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>") -> Scene:
+    """Validate a raw mapping (plus ``KEY=VALUE`` overrides) into a :class:`Scene`.
+
+    Raises
+    ------
+    ConfigError
+        With every problem found.
+    """
+    raw = copy.deepcopy(raw)
+    problems = apply_overrides(raw, list(overrides)) if isinstance(raw, dict) else []
+    resolved, found = resolve(raw, SCENE)
+    problems += found
+    problems += consistency_problems(resolved)
+    if problems:
+        raise ConfigError(problems)
+    return Scene(cfg=freeze(resolved, SCENE), resolved=resolved, source=source)
+
+
+def load_scene(path: str | Path, overrides: list[str] = ()) -> Scene:
+    """Load and validate a scene file."""
+    return scene_from_dict(read_yaml(path), overrides, source=str(path))

@@ -1,0 +1,144 @@
+"""The scene schema: every key a scene may set, with unit, default and range.
+
+Default values are Zhai's 3-D ballasted track set for a CHN60 rail (per rail
+seat), as collected in ``shared/reference/vehicle3d.json``
+(``track_ballasted_3D``; source: Zhai's book data as used in the public VTCM
+code) and Zhai, Wang & Lin, JSV 270 (2004) for the 2-D values. Sources per key
+are cited in ``configs/moving_load.yaml``.
+"""
+
+from __future__ import annotations
+
+from .schema import Key, ListOf, Section
+
+F = float
+POS = {"min": 0.0, "min_open": True}
+NONNEG = {"min": 0.0}
+
+RAIL = Section("rail", (
+    Key("model", str, "euler", choices=("euler", "timoshenko"), doc="beam theory for rail bending"),
+    Key("E_Pa", F, 2.059e11, "Pa", **POS, doc="Young's modulus"),
+    Key("G_Pa", F, 7.9e10, "Pa", **POS, doc="shear modulus (Timoshenko)"),
+    Key("mass_kg_m", F, 60.64, "kg/m", **POS, doc="mass per unit length"),
+    Key("area_m2", F, 7.745e-3, "m^2", **POS, doc="cross-section area"),
+    Key("Iy_m4", F, 3.217e-5, "m^4", **POS, doc="second moment of area, vertical bending"),
+    Key("Iz_m4", F, 5.24e-6, "m^4", **POS, doc="second moment of area, lateral bending"),
+    Key("kappa_vertical", F, 0.5329, "-", **POS, max=1.0, doc="shear coefficient, vertical bending"),
+    Key("kappa_lateral", F, 0.4, "-", **POS, max=1.0, doc="shear coefficient, lateral bending"),
+    Key("GJ_Nm2", F, 1.9587e5, "N m^2", **POS, doc="Saint-Venant torsional stiffness"),
+    Key("torsional_inertia_kg_m", F, 0.29404, "kg m", **POS, doc="rho*I0, torsional mass moment per length"),
+    Key("shear_centre_below_top_m", F, 0.09453, "m", **NONNEG, doc="rail top to shear centre (hr)"),
+    Key("foot_below_shear_centre_m", F, 0.082, "m", **NONNEG, doc="shear centre to lateral fastener force (aa)"),
+    Key("pad_half_width_m", F, 0.075, "m", **NONNEG, doc="half distance of the two vertical pad springs (bb)"),
+    Key("half_spacing_m", F, 0.7526, "m", **POS, doc="lateral position of each rail centre (half of 1505.2 mm)"),
+), doc="rails (per rail)")
+
+FASTENER = Section("fastener", (
+    Key("kx_N_m", F, 4.0e7, "N/m", **POS, doc="longitudinal stiffness per rail seat"),
+    Key("ky_N_m", F, 3.0e7, "N/m", **POS, doc="lateral stiffness per rail seat"),
+    Key("kz_N_m", F, 6.0e7, "N/m", **POS, doc="vertical stiffness per rail seat"),
+    Key("cx_Ns_m", F, 5.0e4, "N s/m", **NONNEG, doc="longitudinal damping per rail seat"),
+    Key("cy_Ns_m", F, 5.0e4, "N s/m", **NONNEG, doc="lateral damping per rail seat"),
+    Key("cz_Ns_m", F, 5.0e4, "N s/m", **NONNEG, doc="vertical damping per rail seat"),
+), doc="rail pads and fasteners, Eq. (1)-(2)")
+
+SLEEPER = Section("sleeper", (
+    Key("mass_kg", F, 237.0, "kg", **POS, doc="whole sleeper mass"),
+    Key("roll_inertia_kg_m2", F, 123.4375, "kg m^2", **POS, doc="roll inertia about the track axis"),
+    Key("length_m", F, 2.5, "m", **POS, doc="sleeper length"),
+    Key("support_half_distance_m", F, 0.95, "m", **POS, doc="lateral position of the two ballast supports"),
+    Key("lateral_k_N_m", F, 1.0e8, "N/m", **POS, doc="ballast lateral stiffness per sleeper (2 x Kbh)"),
+    Key("lateral_c_Ns_m", F, 8.0e4, "N s/m", **NONNEG, doc="ballast lateral damping per sleeper"),
+), doc="rigid sleepers (vertical, lateral, roll)")
+
+BALLAST = Section("ballast", (
+    Key("block_mass_kg", F, 341.3, "kg", **POS, doc="ballast block mass per rail seat side"),
+    Key("kz_N_m", F, 2.4e8, "N/m", **POS, doc="sleeper-ballast vertical stiffness per side"),
+    Key("cz_Ns_m", F, 5.88e4, "N s/m", **NONNEG, doc="sleeper-ballast vertical damping per side"),
+    Key("shear_k_N_m", F, 7.8e7, "N/m", **NONNEG, doc="shear stiffness between adjacent blocks"),
+    Key("shear_c_Ns_m", F, 8.0e4, "N s/m", **NONNEG, doc="shear damping between adjacent blocks"),
+), doc="Zhai's lumped ballast blocks")
+
+SUBGRADE = Section("subgrade", (
+    Key("kz_N_m", F, 6.5e7, "N/m", **POS, doc="subgrade stiffness per ballast block"),
+    Key("cz_Ns_m", F, 3.1e4, "N s/m", **NONNEG, doc="subgrade damping per ballast block"),
+), doc="lumped subgrade spring-dampers to the ground")
+
+ENDS = Section("ends", (
+    Key("type", str, "absorbing", choices=("absorbing", "free", "clamped"), doc="rail end condition"),
+    Key("absorbing_bays", int, 12, "-", min=1, doc="sleeper bays of graded damping at each end"),
+    Key("absorbing_alpha_1_s", F, 600.0, "1/s", **POS,
+        doc="peak mass-proportional damping rate at the rail end"),
+), doc="viscoelastic non-reflecting rail ends")
+
+ZONE = Section("zone", (
+    Key("name", str, "zone", doc="label"),
+    Key("sleepers", int, doc="number of sleepers in the zone", min=1),
+    Key("sleeper", str, "rigid", choices=("rigid", "fdm"), doc="sleeper model"),
+    Key("ballast", str, "lumped", choices=("lumped", "dem"), doc="ballast model"),
+    Key("subgrade", str, "lumped", choices=("lumped", "fdm"), doc="subgrade model"),
+), doc="a range of consecutive sleepers with one support model")
+
+TRACK = Section("track", (
+    Key("sleeper_spacing_m", F, 0.6, "m", **POS, doc="rail seat spacing"),
+    Key("length_m", F, None, "m", **POS, nullable=True,
+        doc="track length; if given it must equal sleepers x spacing"),
+    Key("elements_per_bay", int, 2, "-", min=1, max=16, doc="rail beam elements per sleeper bay"),
+    ListOf("zones", ZONE, min_len=1, doc="zones from left to right"),
+    RAIL, FASTENER, SLEEPER, BALLAST, SUBGRADE, ENDS,
+), doc="track layout and materials")
+
+WHEEL = Section("wheel", (
+    Key("offset_m", F, 0.0, "m", **NONNEG, doc="distance behind the leading wheel"),
+    Key("rail", str, "both", choices=("both", "left", "right"), doc="rail(s) loaded"),
+    Key("vertical_N", F, unit="N", doc="vertical load per rail, positive downward", **NONNEG),
+    Key("lateral_N", F, 0.0, "N", doc="lateral load per rail, positive to the left"),
+), doc="a constant moving point load")
+
+LOADS = Section("loads", (
+    Key("start_x_m", F, 9.0, "m", **NONNEG, doc="position of the leading load at t = 0"),
+    ListOf("wheels", WHEEL, min_len=1, doc="the moving loads"),
+), doc="moving constant loads (the simplest vehicle)", optional=True)
+
+INTEGRATOR = Section("integrator", (
+    Key("method", str, "wilson", choices=("wilson", "newmark", "zhai"), doc="time integration scheme"),
+    Key("theta", F, 1.4, "-", min=1.37, max=2.0, doc="Wilson theta"),
+), doc="structural time integration")
+
+COUPLING = Section("coupling", (
+    Key("scheme", str, "explicit", choices=("explicit", "implicit"), doc="coupling scheme"),
+    Key("relaxation", str, "constant", choices=("constant", "aitken"), doc="implicit relaxation"),
+    Key("omega", F, 0.35, "-", **POS, max=1.0, doc="(initial) relaxation factor mu of Eq. (3)"),
+    Key("tolerance_N", F, 100.0, "N", **POS, doc="implicit convergence tolerance on coupling forces"),
+    Key("max_iterations", int, 20, "-", min=1, max=1000, doc="implicit iteration limit per step"),
+), doc="how participants exchange data each step")
+
+OBSERVE = Section("observation", (
+    Key("name", str, doc="label used in the results"),
+    Key("x_m", F, unit="m", doc="position along the track", **NONNEG),
+    Key("rail", str, "left", choices=("left", "right"), doc="which rail"),
+), doc="an observation point")
+
+OUTPUTS = Section("outputs", (
+    ListOf("observe", OBSERVE, default=[], doc="observation points"),
+    Key("histories", list, ["rail_displacement", "rail_velocity", "rail_acceleration", "fastener_force",
+                            "sleeper_displacement", "ballast_displacement"], item_type=str,
+        doc="quantities recorded at each observation point"),
+    Key("record_every_steps", int, 1, "-", min=1, doc="record every N-th step"),
+    Key("snapshot_every_steps", int, 0, "-", min=0, doc="full rail deflection every N steps (0 = off)"),
+    Key("flush_every_steps", int, 500, "-", min=1, doc="flush HDF5 to disk every N recorded steps"),
+), doc="what is written to the HDF5 results")
+
+SCENE = Section("scene", (
+    Key("title", str, "", doc="free text"),
+    Key("seed", int, 0, "-", min=0, doc="random seed (irregularities, DEM packing)"),
+    Key("speed_kmh", F, 300.0, "km/h", **POS, max=1000.0, doc="running speed"),
+    Key("dt_s", F, 1.0e-4, "s", **POS, max=0.01, doc="master time step"),
+    Key("duration_s", F, None, "s", **POS, nullable=True,
+        doc="simulated time; default: time to run run_length_m"),
+    Key("run_length_m", F, 47.25, "m", **POS, doc="distance the leading load travels (paper: 47.25 m)"),
+    TRACK, LOADS, INTEGRATOR, COUPLING, OUTPUTS,
+), doc="a cosim scene")
+
+HISTORY_CHOICES = ("rail_displacement", "rail_velocity", "rail_acceleration", "fastener_force",
+                   "sleeper_displacement", "ballast_displacement")

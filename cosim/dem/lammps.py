@@ -1,0 +1,224 @@
+"""A small typed ctypes layer over the LIGGGHTS (LAMMPS) C library.
+
+Only the DEM worker process loads this module's library: LIGGGHTS errors call
+``exit()``, so it must never live inside the master process.
+
+Traps of the Debian build handled here (see ``docs/dem.md``): ``-screen none``
+segfaults, so the screen goes to ``/dev/null``; LIGGGHTS errors are written to
+the log only, so :func:`last_error_line` reads them back from the log file.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DemWorkerError
+
+LIB_NAMES = ("libliggghts.so.3", "libliggghts.so")
+INSTALL_HINT = "install it with: apt-get install -y liggghts libliggghts-dev"
+
+_dp = ctypes.POINTER(ctypes.c_double)
+_dpp = ctypes.POINTER(_dp)
+
+
+def load_library(names: tuple[str, ...] = LIB_NAMES) -> ctypes.CDLL:
+    """Load ``libliggghts`` and declare the C prototypes.
+
+    Raises
+    ------
+    DemWorkerError
+        If no LIGGGHTS library can be loaded; the message says how to install it.
+    """
+    errors = []
+    for name in names:
+        try:
+            lib = ctypes.CDLL(name, mode=ctypes.RTLD_GLOBAL)
+            break
+        except OSError as exc:
+            errors.append(str(exc))
+    else:
+        raise DemWorkerError(f"LIGGGHTS library not found ({'; '.join(errors)}); {INSTALL_HINT}")
+    vp, cp = ctypes.c_void_p, ctypes.c_char_p
+    lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(cp), ctypes.POINTER(vp)]
+    lib.lammps_open_no_mpi.restype = None
+    lib.lammps_close.argtypes = [vp]
+    lib.lammps_file.argtypes = [vp, cp]
+    lib.lammps_command.argtypes = [vp, cp]
+    lib.lammps_command.restype = cp
+    lib.lammps_free.argtypes = [vp]
+    lib.lammps_extract_global.argtypes = [vp, cp]
+    lib.lammps_extract_global.restype = vp
+    lib.lammps_extract_atom.argtypes = [vp, cp]
+    lib.lammps_extract_atom.restype = vp
+    lib.lammps_extract_compute.argtypes = [vp, cp, ctypes.c_int, ctypes.c_int]
+    lib.lammps_extract_compute.restype = vp
+    lib.lammps_extract_fix.argtypes = [vp, cp, ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int]
+    lib.lammps_extract_fix.restype = vp
+    lib.lammps_get_natoms.argtypes = [vp]
+    lib.lammps_get_natoms.restype = ctypes.c_int
+    for fn in (lib.lammps_gather_atoms, lib.lammps_scatter_atoms):
+        fn.argtypes = [vp, cp, ctypes.c_int, ctypes.c_int, vp]
+        fn.restype = None
+    return lib
+
+
+def last_error_line(log_path: str | Path | None) -> str | None:
+    """Return the last line containing ``ERROR`` in a LIGGGHTS log, or ``None``."""
+    if log_path is None:
+        return None
+    try:
+        text = Path(log_path).read_text(errors="replace")
+    except OSError:
+        return None
+    hits = [ln.strip() for ln in text.splitlines() if "ERROR" in ln]
+    return hits[-1] if hits else None
+
+
+class Lammps:
+    """One LIGGGHTS instance opened through the C API.
+
+    Parameters
+    ----------
+    log_path : str or Path
+        LIGGGHTS log file (errors are written there only).
+    """
+
+    def __init__(self, log_path: str | Path):
+        self.lib = load_library()
+        self.log_path = Path(log_path)
+        args = [b"liggghts", b"-screen", b"/dev/null", b"-log", str(self.log_path).encode(), b"-nocite"]
+        argv = (ctypes.c_char_p * len(args))(*args)
+        self._h = ctypes.c_void_p()
+        self.lib.lammps_open_no_mpi(len(args), argv, ctypes.byref(self._h))
+        self._version: str | None = None
+
+    @property
+    def version(self) -> str:
+        """LIGGGHTS version string from the log header (read once the log is flushed)."""
+        if self._version is None:
+            self.command("print ''")
+            self._version = self._read_version()
+        return self._version
+
+    def _read_version(self) -> str:
+        try:
+            head = self.log_path.read_text(errors="replace")[:400]
+        except OSError:
+            return "unknown"
+        m = re.search(r"LIGGGHTS \(Version ([^)]*)\)", head)
+        return m.group(1).strip() if m else head.splitlines()[0] if head else "unknown"
+
+    # ------------------------------------------------------------ commands
+    def command(self, line: str) -> None:
+        """Execute one input line (a LIGGGHTS error exits the process)."""
+        self.lib.lammps_command(self._h, line.encode())
+
+    def commands(self, lines) -> None:
+        """Execute several input lines; blank lines and ``#`` comments are skipped."""
+        for line in lines:
+            s = line.strip()
+            if s and not s.startswith("#"):
+                self.command(s)
+
+    def file(self, path: str | Path) -> None:
+        """Execute an input file."""
+        self.lib.lammps_file(self._h, str(path).encode())
+
+    # ------------------------------------------------------------ extract
+    def extract_global_int(self, name: str) -> int:
+        """Integer global (``natoms``, ``nlocal``, ``ntimestep``)."""
+        p = self.lib.lammps_extract_global(self._h, name.encode())
+        if not p:
+            raise KeyError(name)
+        ctype = ctypes.c_int64 if name in ("natoms", "ntimestep") else ctypes.c_int
+        return int(ctypes.cast(p, ctypes.POINTER(ctype))[0])
+
+    def extract_global_float(self, name: str) -> float:
+        """Double global (``dt``, ``boxxlo`` ...)."""
+        p = self.lib.lammps_extract_global(self._h, name.encode())
+        if not p:
+            raise KeyError(name)
+        return float(ctypes.cast(p, _dp)[0])
+
+    def _copy_free_double(self, p) -> float:
+        if not p:
+            raise KeyError("extract returned NULL")
+        value = float(ctypes.cast(p, _dp)[0])
+        self.lib.lammps_free(p)
+        return value
+
+    def extract_fix_scalar(self, fix_id: str) -> float:
+        """Global scalar of a fix (the returned malloc'd double is freed)."""
+        return self._copy_free_double(self.lib.lammps_extract_fix(self._h, fix_id.encode(), 0, 0, 0, 0))
+
+    def extract_fix_vector(self, fix_id: str, n: int) -> np.ndarray:
+        """First ``n`` entries of a fix's global vector (each returned double freed)."""
+        f = self.lib.lammps_extract_fix
+        return np.array([self._copy_free_double(f(self._h, fix_id.encode(), 0, 1, i, 0)) for i in range(n)])
+
+    def extract_compute_scalar(self, compute_id: str) -> float:
+        """Global scalar of a compute (pointer into LIGGGHTS, not freed)."""
+        p = self.lib.lammps_extract_compute(self._h, compute_id.encode(), 0, 0)
+        if not p:
+            raise KeyError(compute_id)
+        return float(ctypes.cast(p, _dp)[0])
+
+    def extract_compute_local_array(self, compute_id: str, nrows: int, ncols: int) -> np.ndarray:
+        """Copy of a local-array compute (a ``double**`` whose rows are one block)."""
+        p = self.lib.lammps_extract_compute(self._h, compute_id.encode(), 2, 2)
+        if not p or nrows == 0:
+            return np.zeros((0, ncols))
+        rows = ctypes.cast(p, _dpp)
+        return np.ctypeslib.as_array(rows[0], shape=(nrows, ncols)).copy()
+
+    def atom_array(self, name: str, ncols: int, dtype=np.float64) -> np.ndarray:
+        """Zero-copy view of a per-atom array of the local atoms (serial: all atoms).
+
+        ``name`` is e.g. ``x``, ``v``, ``f``, ``omega`` (``ncols=3``, ``double**``) or
+        ``radius``, ``rmass`` (``ncols=1``, ``double*``) or ``id`` (``int*``).
+        """
+        n = self.extract_global_int("nlocal")
+        p = self.lib.lammps_extract_atom(self._h, name.encode())
+        if not p or n == 0:
+            return np.zeros((n, ncols) if ncols > 1 else n, dtype=dtype)
+        if ncols > 1:
+            first = ctypes.cast(p, _dpp)[0]
+            return np.ctypeslib.as_array(first, shape=(n, ncols))
+        ctype = ctypes.c_int if dtype == np.int32 else ctypes.c_double
+        return np.ctypeslib.as_array(ctypes.cast(p, ctypes.POINTER(ctype)), shape=(n,))
+
+    def fix_atom_array(self, fix_id: str, ncols: int) -> np.ndarray:
+        """Zero-copy view of a per-atom array of a fix (e.g. ``property/atom``)."""
+        n = self.extract_global_int("nlocal")
+        p = self.lib.lammps_extract_fix(self._h, fix_id.encode(), 1, 2, 0, 0)
+        if not p or n == 0:
+            return np.zeros((n, ncols))
+        return np.ctypeslib.as_array(ctypes.cast(p, _dpp)[0], shape=(n, ncols))
+
+    def get_natoms(self) -> int:
+        """Global number of atoms."""
+        return int(self.lib.lammps_get_natoms(self._h))
+
+    def gather_atoms(self, name: str, count: int) -> np.ndarray:
+        """Gather a per-atom double quantity ordered by atom ID, shape (natoms, count)."""
+        n = self.get_natoms()
+        out = np.zeros(n * count)
+        self.lib.lammps_gather_atoms(self._h, name.encode(), 1, count, out.ctypes.data)
+        return out.reshape(n, count)
+
+    def scatter_atoms(self, name: str, values: np.ndarray) -> None:
+        """Scatter a per-atom double quantity ordered by atom ID, shape (natoms, count)."""
+        arr = np.ascontiguousarray(values, dtype=np.float64)
+        count = arr.shape[1] if arr.ndim == 2 else 1
+        self.lib.lammps_scatter_atoms(self._h, name.encode(), 1, count, arr.ctypes.data)
+
+    def close(self) -> None:
+        """Close the instance (safe to call twice)."""
+        if self._h:
+            self.lib.lammps_close(self._h)
+            self._h = ctypes.c_void_p()

@@ -1,0 +1,159 @@
+"""The coupled LIGGGHTS session inside the worker: kinematic sleeper, group forces, checkpoints."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import groups as grp
+from . import micro
+from .bed import cache_paths, reload
+from .params import BedParams
+from .scripts import render, wall_lines
+from .stl import write_box
+
+WALL_ID_COL = 9  # 1-based column of the particle ID in "wall/gran/local pos id force"
+
+
+class CouplingSession:
+    """Sleeper mesh driven by velocity commands over a prepared (cached) bed.
+
+    Parameters
+    ----------
+    lmp : Lammps
+        The worker's LIGGGHTS instance.
+    bed : BedParams
+        Bed parameters (the restart is looked up in ``cache_dir`` by their hash).
+    meta : dict
+        Bed metadata returned by :func:`~cosim.dem.bed.prepare_bed`.
+    n_groups, boundary_layer_m
+        Equal-mass groups and the boundary-particle layer thickness.
+    """
+
+    def __init__(self, lmp, bed: BedParams, meta: dict, cache_dir: Path, workdir: Path,
+                 n_groups: int, boundary_layer_m: float):
+        self.lmp, self.bed, self.meta = lmp, bed, meta
+        self.workdir = Path(workdir)
+        self.center0 = np.array(meta["sleeper_center_m"])
+        self.n_groups, self.layer_m = int(n_groups), float(boundary_layer_m)
+        self.n_sub = 0
+        self.time_s = 0.0
+        self.pre = True
+        restart, _ = cache_paths(bed, Path(cache_dir))
+        self._load(restart)
+        x, m = lmp.atom_array("x", 3), lmp.atom_array("rmass", 1)
+        self.edges = grp.equal_mass_edges(x[:, 1].copy(), m.copy(), self.n_groups)
+        self.wall_mesh_id = None
+
+    # ---------------------------------------------------------------- setup
+    def _load(self, restart: Path) -> None:
+        lmp, bed = self.lmp, self.bed
+        reload(lmp, bed, self.workdir, restart)
+        size = (bed.sleeper_width_m, bed.sleeper_length_m, bed.sleeper_height_m)
+        stl = write_box(self.workdir / "sleeper.stl", self.center0, size)
+        c = self.center0
+        lmp.commands(render("coupling", sleeper_stl=stl, cx_m=c[0], cy_m=c[1], cz_m=c[2]))
+        lmp.commands(wall_lines(bed, ("slopes", "S")))
+        lmp.commands(render("computes", wall_id_col=WALL_ID_COL))
+        if self.n_sub:
+            self._define_average(self.n_sub)
+        self.pre = True
+
+    def _define_average(self, n: int) -> None:
+        cols = " ".join(f"f_S[{i}]" for i in range(1, 7))
+        self.lmp.command(f"fix avS all ave/time 1 {n} {n} {cols}")
+
+    def _set_substeps(self, n: int) -> None:
+        if n == self.n_sub:
+            return
+        step = self.lmp.extract_global_int("ntimestep")
+        if self.n_sub:
+            if step % n:
+                raise ValueError(f"DEM sub-step count changed from {self.n_sub} to {n} at LIGGGHTS step "
+                                 f"{step}, not a multiple of {n}: keep the exchange step constant")
+            self.lmp.command("unfix avS")
+        elif step % n:
+            self.lmp.command("reset_timestep 0")
+        self._define_average(n)
+        self.n_sub, self.pre = n, True
+
+    # ---------------------------------------------------------------- step
+    def reference_point(self) -> np.ndarray:
+        """Current (moved) sleeper reference point."""
+        return self.lmp.extract_fix_vector("S", 9)[6:9]
+
+    def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray) -> dict:
+        """Run ``n`` DEM steps with the sleeper velocity/spin and boundary-group forces."""
+        lmp = self.lmp
+        self._set_substeps(n)
+        c = self.reference_point()
+        v_cmd = np.asarray(velocity, float) + np.cross(omega, self.center0 - c)
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega)):
+            lmp.command(f"variable cmd_{name} equal {val:.17g}")
+        x = lmp.atom_array("x", 3)
+        g = grp.assign(x[:, 1], self.edges)
+        bmask = grp.boundary_mask(x, 0.0, self.bed.length_m, self.layer_m)
+        lmp.fix_atom_array("fext", 3)[:] = grp.per_atom_forces(g, bmask, np.asarray(group_force, float))
+        lmp.command(f"run {n} pre {'yes' if self.pre else 'no'} post no")
+        self.pre = False
+        self.time_s += n * lmp.extract_global_float("dt")
+        mean = lmp.extract_fix_vector("avS", 6)
+        return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6],
+                "sleeper_position_m": self.reference_point(), **self.group_outputs()}
+
+    def group_outputs(self) -> dict[str, np.ndarray]:
+        """Group centroid/velocity/acceleration with the current (regrouped) membership."""
+        lmp = self.lmp
+        x, v, f = lmp.atom_array("x", 3), lmp.atom_array("v", 3), lmp.atom_array("f", 3)
+        m = lmp.atom_array("rmass", 1)
+        g = grp.assign(x[:, 1], self.edges)
+        xu = x.copy()
+        if self.bed.lengthwise == "periodic":
+            xu[:, 0] = grp.unwrapped_x(x, lmp.atom_array("image", 1, np.int32), self.bed.length_m)
+        out = grp.group_stats(g, self.n_groups, m, xu, v, f)
+        out["group_count"] = np.bincount(g, minlength=self.n_groups).astype(float)
+        return out
+
+    # ------------------------------------------------------------ checkpoints
+    def save(self, path: Path) -> None:
+        """Write a restart (positions, velocities, contact history, moved mesh)."""
+        self.lmp.command(f"write_restart {path}")
+
+    def restore(self, path: Path, time_s: float) -> None:
+        """Read a restart written by :meth:`save` and re-issue the set-up."""
+        self._load(Path(path))
+        self.time_s = time_s
+
+    # ------------------------------------------------------------ micro
+    def contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pair contact rows and the sleeper's wall-contact rows."""
+        lmp = self.lmp
+        pairs = _local_rows(lmp, "pgl", "npg", "apg", 9)
+        walls = _local_rows(lmp, "wgl", "nwg", "awg", 12)
+        if len(walls):
+            walls = walls[walls[:, 6] == walls[:, 6].max()]  # the last mesh of the wall fix: S
+        return pairs, walls
+
+    def micro(self, snapshot: bool) -> tuple[dict, dict]:
+        """Microscopic measures (scalars) and arrays (histogram, optional snapshot)."""
+        lmp = self.lmp
+        x, v = lmp.atom_array("x", 3).copy(), lmp.atom_array("v", 3).copy()
+        pairs, walls = self.contacts()
+        sl = micro.sliding(pairs, self.bed.material.friction)
+        res = {**micro.speed_stats(v), **micro.force_chains(pairs, walls),
+               "sliding_fraction": sl["sliding_fraction"], "n_contacts": len(pairs),
+               "coordination_number": micro.coordination(len(pairs), len(x)),
+               "settlement_m": float(self.center0[2] - self.reference_point()[2]),
+               "sleeper_contact_force_N": walls[:, 9:12].sum(axis=0).tolist() if len(walls) else [0, 0, 0]}
+        arrays = {"sliding_hist": sl["sliding_hist"], "sliding_bins": sl["sliding_bins"]}
+        if snapshot:
+            arrays.update(positions_m=x, velocities_m_s=v, sleeper_contacts=walls)
+        return res, arrays
+
+
+def _local_rows(lmp, cid: str, nsum: str, nave: str, ncols: int) -> np.ndarray:
+    """Rows of a local compute; count = sum(id) / ave(id) of its first ID column."""
+    s, a = lmp.extract_compute_scalar(nsum), lmp.extract_compute_scalar(nave)
+    n = int(round(s / a)) if a > 0 else 0
+    return lmp.extract_compute_local_array(cid, n, ncols)

@@ -1,0 +1,114 @@
+"""ZeroMQ REQ/REP transport of the DEM bridge and its address policy.
+
+Default address ``ipc://<run dir>/dem.sock``; ``tcp://127.0.0.1:PORT`` optional.
+Binding any non-loopback address requires an explicit token (refused otherwise);
+the server then rejects every request whose header does not carry that token.
+"""
+
+from __future__ import annotations
+
+import hmac
+import ipaddress
+from pathlib import Path
+
+import zmq
+
+from ..errors import ConfigError, Problem
+
+LOOPBACK_NAMES = ("localhost",)
+
+
+def ipc_address(run_dir: str | Path) -> str:
+    """Default address: an ipc socket in the run folder."""
+    return f"ipc://{Path(run_dir).resolve() / 'dem.sock'}"
+
+
+def is_loopback(address: str) -> bool:
+    """True for ``ipc://`` and for ``tcp://`` on a loopback host."""
+    if address.startswith("ipc://"):
+        return True
+    if not address.startswith("tcp://"):
+        return False
+    host = address[len("tcp://"):].rsplit(":", 1)[0].strip("[]")
+    if host in LOOPBACK_NAMES:
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def check_bind(address: str, token: str | None) -> None:
+    """Refuse a bind address that is not ipc/tcp, or non-loopback without a token.
+
+    Raises
+    ------
+    ConfigError
+        With every problem found.
+    """
+    problems = []
+    if not address.startswith(("ipc://", "tcp://")):
+        problems.append(Problem("dem.address", address, "ipc://PATH or tcp://HOST:PORT"))
+    elif not is_loopback(address) and not token:
+        problems.append(Problem("dem.token", token, f"a secret token: binding {address} is not loopback"))
+    if problems:
+        raise ConfigError(problems)
+
+
+def token_ok(expected: str | None, got: str | None) -> bool:
+    """Constant-time token comparison (any request passes when no token is set)."""
+    if not expected:
+        return True
+    return got is not None and hmac.compare_digest(str(expected), str(got))
+
+
+class Server:
+    """REP socket of the worker."""
+
+    def __init__(self, address: str, token: str | None = None):
+        check_bind(address, token)
+        self.ctx = zmq.Context.instance()
+        self.sock = self.ctx.socket(zmq.REP)
+        self.sock.setsockopt(zmq.LINGER, 0)
+        self.sock.bind(address)
+        self.address = address
+        self.token = token
+
+    def recv(self) -> list[bytes]:
+        """Block until a request arrives."""
+        return self.sock.recv_multipart(copy=True)
+
+    def send(self, frames: list[bytes]) -> None:
+        """Send the reply of the last request."""
+        self.sock.send_multipart(frames, copy=False)
+
+    def close(self) -> None:
+        """Close the socket."""
+        self.sock.close(0)
+
+
+class Client:
+    """REQ socket of the master; a request is never re-sent (see :class:`~.client.DemClient`)."""
+
+    def __init__(self, address: str):
+        self.ctx = zmq.Context.instance()
+        self.sock = self.ctx.socket(zmq.REQ)
+        self.sock.setsockopt(zmq.LINGER, 0)
+        self.sock.connect(address)
+        self.address = address
+
+    def send(self, frames: list[bytes]) -> None:
+        """Send one request."""
+        self.sock.send_multipart(frames, copy=False)
+
+    def poll(self, timeout_s: float) -> bool:
+        """True when a reply is waiting within ``timeout_s``."""
+        return bool(self.sock.poll(int(timeout_s * 1000), zmq.POLLIN))
+
+    def recv(self) -> list[bytes]:
+        """Receive the waiting reply."""
+        return self.sock.recv_multipart(copy=True)
+
+    def close(self) -> None:
+        """Close the socket (a REQ socket cannot be reused after a lost reply)."""
+        self.sock.close(0)

@@ -1,0 +1,234 @@
+"""Time integrators for the linear structural system ``M a + C v + K u = F(t)``.
+
+Three methods, chosen by the scene's ``integrator.method``:
+
+``wilson``
+    Wilson-theta (theta = 1.4 by default, as in the paper); implicit,
+    unconditionally stable for theta >= 1.37, second order, with some
+    algorithmic damping.
+``newmark``
+    Newmark average acceleration (beta = 1/4, gamma = 1/2); implicit,
+    unconditionally stable, second order, energy conserving for undamped linear
+    systems.
+``zhai``
+    Zhai's explicit two-step method (Zhai 1996, psi = phi = 1/2); needs a
+    diagonal (lumped) mass and a step below :attr:`critical_dt`.
+
+Implicit methods factorise their constant effective matrix once (banded
+Cholesky when the matrix is symmetric positive definite, sparse LU otherwise).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import StabilityError
+from .linsolve import factorize
+
+
+class Integrator(ABC):
+    """Base class. State vectors ``u``, ``v``, ``a`` are public attributes.
+
+    Parameters
+    ----------
+    M, C, K : sparse matrix
+        Mass, damping and stiffness (constant).
+    dt_s : float
+        Time step in seconds.
+    """
+
+    name = "integrator"
+
+    def __init__(self, M, C, K, dt_s: float):
+        self.M, self.C, self.K = (sp.csr_matrix(A) for A in (M, C, K))
+        self.dt_s = float(dt_s)
+        n = self.M.shape[0]
+        self.u, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.F = np.zeros(n)
+
+    @property
+    def critical_dt(self) -> float:
+        """Largest stable step in seconds (``inf`` for unconditionally stable)."""
+        return float("inf")
+
+    def check_dt(self) -> None:
+        """Raise :class:`StabilityError` if the step exceeds :attr:`critical_dt`."""
+        if self.dt_s > self.critical_dt:
+            raise StabilityError(self.name, self.dt_s, self.critical_dt)
+
+    def initialize(self, u0, v0, F0) -> None:
+        """Set the initial state; the acceleration follows from equilibrium."""
+        self.u, self.v, self.F = (np.array(x, dtype=float) for x in (u0, v0, F0))
+        self.a = spla.spsolve(self.M.tocsc(), self.F - self.C @ self.v - self.K @ self.u)
+        self.a = np.asarray(self.a, dtype=float).reshape(-1)
+
+    @abstractmethod
+    def step(self, F_next: np.ndarray) -> None:
+        """Advance one step given the load vector at the end of the step."""
+
+    def get_state(self) -> tuple:
+        """Copy of the integrator state."""
+        return self.u.copy(), self.v.copy(), self.a.copy(), self.F.copy(), self._extra_state()
+
+    def set_state(self, state: tuple) -> None:
+        """Restore a state from :meth:`get_state`."""
+        u, v, a, F, extra = state
+        self.u, self.v, self.a, self.F = u.copy(), v.copy(), a.copy(), F.copy()
+        self._set_extra_state(extra)
+
+    def _extra_state(self):
+        return None
+
+    def _set_extra_state(self, extra) -> None:
+        pass
+
+    def energy(self) -> float:
+        """Kinetic plus strain energy, J."""
+        return 0.5 * self.v @ (self.M @ self.v) + 0.5 * self.u @ (self.K @ self.u)
+
+
+class _Implicit(Integrator):
+    """Shared machinery: effective matrix K + c0 M + c1 C, factorised once."""
+
+    def _factorize(self, c0: float, c1: float) -> None:
+        self._solve = factorize(self.K + c0 * self.M + c1 * self.C)
+
+
+class Newmark(_Implicit):
+    """Newmark average acceleration (beta = 1/4, gamma = 1/2)."""
+
+    name = "newmark"
+
+    def __init__(self, M, C, K, dt_s, beta: float = 0.25, gamma: float = 0.5):
+        super().__init__(M, C, K, dt_s)
+        self.beta, self.gamma = beta, gamma
+        h = self.dt_s
+        self._factorize(1.0 / (beta * h * h), gamma / (beta * h))
+
+    def step(self, F_next):
+        h, b, g = self.dt_s, self.beta, self.gamma
+        u_p = self.u + h * self.v + (0.5 - b) * h * h * self.a
+        v_p = self.v + (1 - g) * h * self.a
+        # u = u_p + b h^2 a_new ; v = v_p + g h a_new  =>  K_eff u = F + M u_p/(b h^2) + C(...)
+        c0, c1 = 1.0 / (b * h * h), g / (b * h)
+        rhs = F_next + self.M @ (c0 * u_p) + self.C @ (c1 * u_p - v_p)
+        u_new = self._solve(rhs)
+        a_new = c0 * (u_new - u_p)
+        self.v = v_p + g * h * a_new
+        self.u, self.a, self.F = u_new, a_new, np.asarray(F_next, dtype=float)
+
+
+class WilsonTheta(_Implicit):
+    """Wilson-theta method (Wilson, Farhoomand & Bathe 1973)."""
+
+    name = "wilson"
+
+    def __init__(self, M, C, K, dt_s, theta: float = 1.4):
+        super().__init__(M, C, K, dt_s)
+        self.theta = float(theta)
+        tau = self.theta * self.dt_s
+        self._a0, self._a1 = 6.0 / tau**2, 3.0 / tau
+        self._factorize(self._a0, self._a1)
+
+    def step(self, F_next):
+        th, h = self.theta, self.dt_s
+        tau = th * h
+        a0, a1 = self._a0, self._a1
+        F_th = self.F + th * (F_next - self.F)
+        rhs = (
+            F_th
+            + self.M @ (a0 * self.u + 2 * a1 * self.v + 2.0 * self.a)
+            + self.C @ (a1 * self.u + 2.0 * self.v + 0.5 * tau * self.a)
+        )
+        u_th = self._solve(rhs)
+        a_new = (a0 / th) * (u_th - self.u) - (2 * a1 / th) * self.v + (1.0 - 3.0 / th) * self.a
+        v_new = self.v + 0.5 * h * (a_new + self.a)
+        self.u = self.u + h * self.v + h * h / 6.0 * (a_new + 2.0 * self.a)
+        self.v, self.a, self.F = v_new, a_new, np.asarray(F_next, dtype=float)
+
+
+class ZhaiExplicit(Integrator):
+    """Zhai's explicit two-step method with lumped (diagonal) mass.
+
+    ``u+ = u + h v + (1/2 + psi) h^2 a - psi h^2 a_prev``,
+    ``v+ = v + (1 + phi) h a - phi h a_prev``; the first step uses
+    psi = phi = 0.
+    """
+
+    name = "zhai"
+
+    def __init__(self, M, C, K, dt_s, psi: float = 0.5, phi: float = 0.5):
+        super().__init__(M, C, K, dt_s)
+        d = self.M.diagonal()
+        if sp.triu(self.M, 1).nnz or (d <= 0).any():
+            raise ValueError("Zhai's explicit method needs a positive diagonal (lumped) mass matrix")
+        self._minv = 1.0 / d
+        self.psi, self.phi = psi, phi
+        self.a_prev = None
+        self._crit = None
+
+    @property
+    def critical_dt(self) -> float:
+        if self._crit is None:
+            self._crit = zhai_stability_limit(self.psi, self.phi) / max_frequency(self.M, self.K)
+        return self._crit
+
+    def initialize(self, u0, v0, F0):
+        super().initialize(u0, v0, F0)
+        self.a_prev = None
+
+    def step(self, F_next):
+        h = self.dt_s
+        psi, phi = (0.0, 0.0) if self.a_prev is None else (self.psi, self.phi)
+        ap = self.a if self.a_prev is None else self.a_prev
+        u_new = self.u + h * self.v + (0.5 + psi) * h * h * self.a - psi * h * h * ap
+        v_new = self.v + (1 + phi) * h * self.a - phi * h * ap
+        a_new = self._minv * (F_next - self.C @ v_new - self.K @ u_new)
+        self.a_prev, self.a = self.a, a_new
+        self.u, self.v, self.F = u_new, v_new, np.asarray(F_next, dtype=float)
+
+    def _extra_state(self):
+        return None if self.a_prev is None else self.a_prev.copy()
+
+    def _set_extra_state(self, extra):
+        self.a_prev = None if extra is None else extra.copy()
+
+
+def max_frequency(M, K) -> float:
+    """Highest circular frequency sqrt(lambda_max(M^-1 K)) in rad/s (M diagonal)."""
+    d = 1.0 / np.sqrt(np.asarray(M.diagonal(), dtype=float))
+    A = sp.diags(d) @ sp.csr_matrix(K) @ sp.diags(d)
+    lam = spla.eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-6)[0]
+    return float(np.sqrt(max(lam, 0.0)))
+
+
+def zhai_amplification(omega_h: float, psi: float, phi: float) -> np.ndarray:
+    """Amplification matrix of Zhai's method on x'' = -w^2 x, state (x, v h, a h^2, a_prev h^2)."""
+    W2 = omega_h**2
+    # u+ = u + vh + (1/2+psi) a h^2 - psi ap h^2 ; vh+ = vh + (1+phi) a h^2 - phi ap h^2
+    # a+ h^2 = -W2 u+
+    row_u = np.array([1.0, 1.0, 0.5 + psi, -psi])
+    row_v = np.array([0.0, 1.0, 1.0 + phi, -phi])
+    return np.vstack([row_u, row_v, -W2 * row_u, [0.0, 0.0, 1.0, 0.0]])
+
+
+def zhai_stability_limit(psi: float = 0.5, phi: float = 0.5) -> float:
+    """Largest ``omega*dt`` with spectral radius <= 1 for the undamped oscillator."""
+    lo, hi = 1e-3, 4.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        rho = max(abs(np.linalg.eigvals(zhai_amplification(mid, psi, phi))))
+        lo, hi = (mid, hi) if rho <= 1.0 + 1e-9 else (lo, mid)
+    return lo
+
+
+METHODS = {"wilson": WilsonTheta, "newmark": Newmark, "zhai": ZhaiExplicit}
+
+
+def make_integrator(method: str, M, C, K, dt_s: float, **options) -> Integrator:
+    """Build an integrator by name (``wilson``, ``newmark`` or ``zhai``)."""
+    return METHODS[method](M, C, K, dt_s, **options)

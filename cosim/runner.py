@@ -1,0 +1,141 @@
+"""Build a simulation from a scene and run it, recording to HDF5.
+
+Only what the scene names is built: the lateral track subsystem only when
+something loads it laterally, a DEM worker only when a zone has
+``ballast: dem``, and only the requested outputs are recorded.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .coupling import Exchange, make_scheme
+from .errors import ConfigError, Problem, StabilityError
+from .loads import MovingLoads
+from .progress import Progress
+from .provenance import metadata
+from .recorder import Recorder
+from .track.participant import TrackParticipant
+from .track.probes import TrackProbes
+
+RAIL_TO_TRACK = [("rail_z_m", "rail_z_m"), ("rail_vz_m_s", "rail_vz_m_s"), ("rail_y_m", "rail_y_m"),
+                 ("rail_vy_m_s", "rail_vy_m_s")]
+
+
+@dataclass
+class RunSummary:
+    """What a finished run reports."""
+
+    steps: int
+    simulated_s: float
+    wall_s: float
+    path: str
+    measures: dict = field(default_factory=dict)
+
+    @property
+    def wall_per_simulated_s(self) -> float:
+        return self.wall_s / self.simulated_s if self.simulated_s else float("nan")
+
+
+class Simulation:
+    """Participants, coupling scheme and probes of one scene (nothing written yet).
+
+    Parameters
+    ----------
+    scene : Scene
+    """
+
+    def __init__(self, scene):
+        self.scene = scene
+        cfg = scene.cfg
+        self.source = MovingLoads(cfg.loads, scene.speed_m_s)
+        self.track = TrackParticipant(cfg.track, scene.zone_of_sleeper("ballast"), self.source.contact_rails,
+                                      cfg.dt_s, cfg.integrator, lateral=self.source.lateral)
+        exchanges = [Exchange("loads", "contact_x_m", "track", "contact_x_m"),
+                     Exchange("loads", "contact_force_N", "track", "contact_force_N")]
+        self.participants = [self.source, self.track]
+        self.scheme = make_scheme(cfg.coupling, self.participants, exchanges, iterated=[])
+        self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
+        self._check_steps()
+
+    def _check_steps(self) -> None:
+        """Refuse a master step above any participant's stability limit (before anything runs)."""
+        dt = self.scene.cfg.dt_s
+        for p in self.participants:
+            if dt > p.critical_dt:
+                err = StabilityError(p.name, dt, p.critical_dt)
+                raise ConfigError([Problem("dt_s", dt, f"{err}; or choose an implicit integrator "
+                                                       "(integrator.method: wilson or newmark)")])
+
+    def declare(self, rec: Recorder) -> None:
+        """Create the datasets this simulation fills."""
+        rec.channel("time_s", (), "s", "simulated time")
+        n = len(self.source.contact_rails)
+        rec.channel("load/x_m", (n,), "m", "position of each load / wheel contact along the track")
+        rec.write("load/rail", self.source.contact_rails, "-", "rail of each contact (0 left, 1 right)")
+        rec.write("load/offset_m", self.source.offsets_m, "m", "distance behind the leading load")
+        rec.channel("load/wheel_load_N", (n,), "N", "vertical wheel-rail force, compression +")
+        for name, units, desc in self.probes.channels():
+            rec.channel(f"observe/{name}", (len(self.probes.names),), units, desc)
+        if self.probes.names:
+            rec.set_attrs("observe", {"points": np.array(self.probes.names, dtype="S"),
+                                      "x_m": [o.x_m for o in self.scene.cfg.outputs.observe]})
+        if self.scene.cfg.outputs.snapshot_every_steps:
+            nn = self.track.layout.n_nodes
+            rec.write("snapshots/x_m", self.track.layout.node_x_m, "m", "rail node positions")
+            rec.channel("snapshots/time_s", (), "s", "time of each snapshot")
+            rec.channel("snapshots/rail_z_m", (2, nn), "m", "vertical deflection of both rails (left, right)")
+        if self.scene.cfg.coupling.scheme == "implicit":
+            rec.channel("coupling/iterations", (), "-", "coupling iterations per step", dtype=np.int32)
+            rec.channel("coupling/residual", (), "N", "final coupling residual per step")
+
+    def row(self, info) -> dict:
+        """One row of every time-history channel."""
+        out = self.source.get_outputs()
+        row = {"time_s": self.track.t_s, "load/x_m": out["contact_x_m"], "load/wheel_load_N": out["wheel_load_N"]}
+        row.update({f"observe/{k}": v for k, v in self.probes.sample().items()})
+        if info is not None and self.scene.cfg.coupling.scheme == "implicit":
+            row["coupling/iterations"], row["coupling/residual"] = info.iterations, info.residual
+        return row
+
+    def snapshot(self) -> dict:
+        V = self.track.integrators["vertical"]
+        w = V.u[self.track.vertical.rail_dofs[:, :, 0]]
+        return {"snapshots/time_s": self.track.t_s, "snapshots/rail_z_m": w}
+
+
+def run(scene, out_path, progress: bool = True) -> RunSummary:
+    """Run ``scene`` and write results to ``out_path``.
+
+    Setup errors (:class:`ConfigError`) are raised before the file is
+    created. If a step fails, everything recorded so far is flushed and the
+    file's ``status`` attribute says ``failed``.
+    """
+    sim = Simulation(scene)
+    cfg = scene.cfg
+    rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
+    t_wall = time.perf_counter()
+    status = "failed"
+    try:
+        sim.declare(rec)
+        sim.scheme.initialize(0.0)
+        rec.record(sim.row(None))
+        n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
+        with Progress(n_steps, cfg.dt_s, enabled=progress) as bar:
+            for k in range(1, n_steps + 1):
+                info = sim.scheme.step(cfg.dt_s)
+                if k % every == 0:
+                    rec.record(sim.row(info))
+                if snap and k % snap == 0:
+                    rec.record(sim.snapshot(), count=False)
+                bar.update()
+        status = "complete"
+    finally:
+        wall = time.perf_counter() - t_wall
+        rec.set_attrs("/", {"wall_s": wall, "steps_done": sim.track.step})
+        rec.close(status)
+        sim.scheme.finalize()
+    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path))

@@ -1,0 +1,159 @@
+"""The track as a coupling participant.
+
+Inputs (set before each :meth:`advance`, valid at the END of the step):
+
+``contact_x_m`` (n,)
+    Positions of the wheel-rail contacts / moving loads, m.
+``contact_force_N`` (n, 3)
+    Force exerted ON the rail at each contact (x, y, z; z up: a wheel load is
+    negative), N. Contact ``i`` acts on rail ``contact_rails[i]``.
+``dem_reaction_N``, ``dem_reaction_torque_Nm`` (n_dem, 3)
+    Ballast reaction on each DEM-supported sleeper (force, N; torque about
+    the sleeper centre, N m).
+
+Outputs: rail vertical/lateral displacement and velocity at the contacts
+(``rail_z_m``, ``rail_vz_m_s``, ``rail_y_m``, ``rail_vy_m_s``; lateral at the
+rail head) and the DEM sleepers' kinematics ``dem_sleeper_displacement_m``,
+``dem_sleeper_velocity_m_s``, ``dem_sleeper_omega_rad_s`` (n_dem, 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+from ..integrators import make_integrator
+from ..participant import Participant
+from .assembly import build_lateral, build_vertical
+from .interp import RailPoints
+from .layout import Layout
+
+
+class TrackParticipant(Participant):
+    """Rails on discrete fasteners over sleepers, ballast and subgrade.
+
+    Parameters
+    ----------
+    track : frozen config
+        The scene's ``track`` section.
+    ballast_kind : list of str
+        Per-sleeper ballast model (``lumped`` or ``dem``).
+    contact_rails : array_like of int
+        Rail (0 left, 1 right) of each contact input.
+    dt_s : float
+        Master step.
+    integrator : frozen config
+        The scene's ``integrator`` section.
+    lateral : bool
+        Build the lateral–torsional subsystem (only if something loads it).
+    """
+
+    input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm")
+    output_names = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s", "dem_sleeper_displacement_m",
+                    "dem_sleeper_velocity_m_s", "dem_sleeper_omega_rad_s")
+
+    def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track"):
+        super().__init__(name)
+        self.layout = Layout(len(ballast_kind), track.sleeper_spacing_m, track.elements_per_bay)
+        self.track_cfg = track
+        self.contact_rails = np.asarray(contact_rails, dtype=int)
+        self.dem_sleepers = np.flatnonzero(np.array(ballast_kind) == "dem")
+        self.vertical = build_vertical(self.layout, track, list(ballast_kind))
+        self.lateral = build_lateral(self.layout, track) if lateral else None
+        opts = {"theta": integrator.theta} if integrator.method == "wilson" else {}
+        self.integrators = {}
+        for sub in self.subsystems:
+            M = sub.M_lumped if integrator.method == "zhai" else sub.M
+            self.integrators[sub.name] = make_integrator(integrator.method, M, sub.C, sub.K, dt_s, **opts)
+        self.hr_m = track.rail.shear_centre_below_top_m
+        n = len(self.contact_rails)
+        self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
+                        "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
+                        "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3))}
+
+    @property
+    def subsystems(self):
+        """The assembled subsystems (vertical, and lateral if built)."""
+        return [s for s in (self.vertical, self.lateral) if s is not None]
+
+    @property
+    def critical_dt(self) -> float:
+        return min(i.critical_dt for i in self.integrators.values())
+
+    # ---------------------------------------------------------------- hooks
+    def _set_inputs(self, inputs):
+        for k, v in inputs.items():
+            self._inputs[k] = np.array(v, dtype=float).reshape(self._inputs[k].shape)
+
+    def _load(self, sub) -> np.ndarray:
+        F = np.zeros(sub.n_dofs)
+        pts = RailPoints(self.layout, sub.rail_dofs, sub.phi, self._inputs["contact_x_m"], self.contact_rails)
+        f = self._inputs["contact_force_N"]
+        react, torque = self._inputs["dem_reaction_N"], self._inputs["dem_reaction_torque_Nm"]
+        if sub.name == "vertical":
+            pts.add_forces(F, f[:, 2])
+            np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2])
+            np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
+        else:  # lateral force at the rail head, hr above the shear centre
+            pts.add_forces(F, f[:, 1], moment=-self.hr_m * f[:, 1])
+            np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
+        return F
+
+    def _initialize(self):
+        """Static equilibrium under the current inputs (no start from rest)."""
+        for sub in self.subsystems:
+            F = self._load(sub)
+            u0 = np.asarray(spla.spsolve(sub.K.tocsc(), F)).reshape(-1)
+            self.integrators[sub.name].initialize(u0, np.zeros_like(u0), F)
+
+    def _advance(self, dt_s):
+        for sub in self.subsystems:
+            self.integrators[sub.name].step(self._load(sub))
+
+    def _get_outputs(self):
+        x = self._inputs["contact_x_m"]
+        out = {}
+        V = self.integrators["vertical"]
+        pv = RailPoints(self.layout, self.vertical.rail_dofs, self.vertical.phi, x, self.contact_rails)
+        out["rail_z_m"], out["rail_vz_m_s"] = pv.bending(V.u), pv.bending(V.v)
+        if self.lateral is not None:
+            L = self.integrators["lateral"]
+            pl = RailPoints(self.layout, self.lateral.rail_dofs, self.lateral.phi, x, self.contact_rails)
+            out["rail_y_m"] = pl.bending(L.u) - self.hr_m * pl.torsion(L.u)
+            out["rail_vy_m_s"] = pl.bending(L.v) - self.hr_m * pl.torsion(L.v)
+        else:
+            out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(x))
+        out.update(self.dem_sleeper_kinematics())
+        return out
+
+    def dem_sleeper_kinematics(self) -> dict:
+        """Displacement, velocity and roll rate of the DEM-supported sleepers, (n_dem, 3)."""
+        n = len(self.dem_sleepers)
+        disp, vel, omega = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        V = self.integrators["vertical"]
+        disp[:, 2] = V.u[self.vertical.sleeper_dofs["z"][self.dem_sleepers]]
+        vel[:, 2] = V.v[self.vertical.sleeper_dofs["z"][self.dem_sleepers]]
+        omega[:, 0] = V.v[self.vertical.sleeper_dofs["roll"][self.dem_sleepers]]
+        if self.lateral is not None:
+            L = self.integrators["lateral"]
+            disp[:, 1] = L.u[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
+            vel[:, 1] = L.v[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
+        return {"dem_sleeper_displacement_m": disp, "dem_sleeper_velocity_m_s": vel,
+                "dem_sleeper_omega_rad_s": omega}
+
+    def _save_state(self):
+        return ({k: i.get_state() for k, i in self.integrators.items()},
+                {k: v.copy() for k, v in self._inputs.items()})
+
+    def _restore_state(self, state):
+        ints, inputs = state
+        for k, s in ints.items():
+            self.integrators[k].set_state(s)
+        self._inputs = {k: v.copy() for k, v in inputs.items()}
+
+    def _state_arrays(self):
+        return tuple(a for i in self.integrators.values() for a in (i.u, i.v))
+
+    def energy_J(self) -> float:
+        """Kinetic plus strain energy of the track, J."""
+        return sum(i.energy() for i in self.integrators.values())

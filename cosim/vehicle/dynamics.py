@@ -1,0 +1,169 @@
+"""Time integration, static equilibrium and linear analysis of a :class:`VehicleModel`.
+
+Integrator: Zhai's explicit two-step method (Zhai 1996, "Two simple fast
+integration methods for large-scale dynamic problems in engineering")::
+
+    q+ = q + h v + (1/2 + psi) h^2 a - psi h^2 a_prev
+    v+ = v + (1 + phi) h a - phi h a_prev
+
+with ``psi = phi = 1/2`` (one force evaluation per step).  Its stability limit
+for the linearised system is found from the spectral radius of the
+amplification matrix (:func:`critical_step`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import eig
+
+from .assembly import N_DOF, WHEELSETS
+
+PSI = PHI = 0.5
+SPIN_DOFS = np.array(WHEELSETS) + 3
+ZERO_RAIL = {k: np.zeros(8) for k in ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")}
+
+
+def zhai_step(q, v, a, a_prev, h):
+    """One step of Zhai's method; returns ``(q_new, v_new)``."""
+    q_new = q + h * v + ((0.5 + PSI) * h * h) * a - (PSI * h * h) * a_prev
+    v_new = v + ((1 + PHI) * h) * a - (PHI * h) * a_prev
+    return q_new, v_new
+
+
+def static_equilibrium(model, t_s: float = 0.0, rail=None, q0=None, tol_n: float = 1e-6,
+                       max_iter: int = 30) -> np.ndarray:
+    """Solve ``F(q, 0) = 0`` for the 34 non-spin DOFs (spin angles stay 0).
+
+    Newton's method from a rigid-body guess that follows the rails; if it fails,
+    the rail position (incl. irregularity) is ramped up in steps (continuation).
+
+    Raises
+    ------
+    RuntimeError
+        If no equilibrium with ``max |F| < tol_n`` (N or N m) is found.
+    """
+    rail = rail or ZERO_RAIL
+    q = follow_rails(model, t_s, rail) if q0 is None else np.array(q0, float)
+    try:
+        return _newton(model, q, t_s, rail, tol_n, max_iter)
+    except (RuntimeError, np.linalg.LinAlgError):
+        pass
+    q = model.nominal_state()
+    for scale in np.linspace(0.1, 1.0, 10):
+        model.rail_scale = scale
+        try:
+            q = _newton(model, q, t_s, rail, tol_n, max_iter)
+        finally:
+            model.rail_scale = 1.0
+    return q
+
+
+def _newton(model, q, t_s, rail, tol_n, max_iter):
+    free = np.setdiff1d(np.arange(N_DOF), SPIN_DOFS)
+    q = q.copy()
+    v0 = np.zeros(N_DOF)
+    for _ in range(max_iter):
+        f = model.forces(q, v0, t_s, rail)[0][free]
+        if np.max(np.abs(f)) < tol_n:
+            return q
+        kt, _ = linearise(model, q, t_s, rail, eps_v=None)
+        q[free] += np.linalg.solve(kt[np.ix_(free, free)], f)
+    raise RuntimeError(f"static equilibrium not found: residual {np.max(np.abs(f)):.3g} N after {max_iter} steps")
+
+
+def follow_rails(model, t_s, rail) -> np.ndarray:
+    """Rigid-body guess: nominal state moved so that every body follows the rails' mean position."""
+    p = model.p
+    q = model.nominal_state()
+    zr, yr, _ = model.rail_state(t_s, rail)
+    ws = np.array(WHEELSETS)
+    q[ws] = yr.mean(1)
+    q[ws + 1] += zr.mean(1)
+    q[ws + 2] = (zr[:, 0] - zr[:, 1]) / (2 * p.half_contact_distance_m)
+    zw, yw, rw = zr.mean(1), yr.mean(1), q[ws + 2]
+    for b, i in enumerate((6, 12)):
+        pair = slice(2 * b, 2 * b + 2)
+        q[i + 1] = yw[pair].mean()
+        q[i + 2] += zw[pair].mean()
+        q[i + 3] = rw[pair].mean()
+        q[i + 4] = -(zw[2 * b] - zw[2 * b + 1]) / (2 * p.half_wheelbase_m)
+        q[i + 5] = (yw[2 * b] - yw[2 * b + 1]) / (2 * p.half_wheelbase_m)
+    q[1], q[3] = q[[7, 13]].mean(), q[[9, 15]].mean()
+    q[2] += zw.mean()
+    q[4] = -(zw[:2].mean() - zw[2:].mean()) / (2 * p.half_bogie_distance_m)
+    q[5] = (yw[:2].mean() - yw[2:].mean()) / (2 * p.half_bogie_distance_m)
+    return q
+
+
+def linearise(model, q, t_s: float = 0.0, rail=None, eps_q: float = 1e-7, eps_v: float = 1e-6):
+    """Tangent stiffness and damping ``(K_t, C_t)`` (38, 38) with ``F ~ F0 - K_t dq - C_t dv``."""
+    rail = rail or ZERO_RAIL
+    v0 = np.zeros(N_DOF)
+    kt = np.empty((N_DOF, N_DOF))
+    ct = np.empty((N_DOF, N_DOF))
+    for i in range(N_DOF):
+        dq = np.zeros(N_DOF)
+        dq[i] = eps_q
+        kt[:, i] = -(model.forces(q + dq, v0, t_s, rail)[0] - model.forces(q - dq, v0, t_s, rail)[0]) / (2 * eps_q)
+        if eps_v is None:
+            continue
+        dq[i] = eps_v
+        ct[:, i] = -(model.forces(q, v0 + dq, t_s, rail)[0] - model.forces(q, v0 - dq, t_s, rail)[0]) / (2 * eps_v)
+    return kt, ct
+
+
+def state_matrix(mass, kt, ct) -> np.ndarray:
+    """First-order system matrix (76, 76) of ``M q'' + C q' + K q = 0``."""
+    minv = 1.0 / mass
+    n = mass.size
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -minv[:, None] * kt
+    a[n:, n:] = -minv[:, None] * ct
+    return a
+
+
+def eigen(mass, kt, ct):
+    """Eigenvalues ``lambda`` (rad/s, complex) and eigenvectors (position part) of the linear system."""
+    lam, vec = eig(state_matrix(mass, kt, ct))
+    return lam, vec[: mass.size]
+
+
+def amplification_matrix(mass, kt, ct, h: float) -> np.ndarray:
+    """Zhai-method amplification matrix of state ``(q, v, a_prev)`` for the linear system."""
+    n = mass.size
+    minv = 1.0 / mass
+    aq, av = -minv[:, None] * kt, -minv[:, None] * ct
+    eye = np.eye(n)
+    z = np.zeros((n, n))
+    row_a = np.hstack([aq, av, z])  # a_n = aq q + av v
+    row_q = np.hstack([eye, h * eye, z]) + (0.5 + PSI) * h * h * row_a - PSI * h * h * np.hstack([z, z, eye])
+    row_v = np.hstack([z, eye, z]) + (1 + PHI) * h * row_a - PHI * h * np.hstack([z, z, eye])
+    return np.vstack([row_q, row_v, row_a])
+
+
+def critical_step(mass, kt, ct, h_max: float = 1e-2) -> float:
+    """Largest step (s) for which Zhai's method does not amplify faster than the exact solution."""
+    growth = max(float(np.max(eigen(mass, kt, ct)[0].real)), 0.0)
+
+    def stable(h):
+        rho = np.max(np.abs(np.linalg.eigvals(amplification_matrix(mass, kt, ct, h))))
+        return rho <= np.exp(growth * h) * (1 + 1e-9)
+
+    lo, hi = 1e-7, h_max
+    if stable(hi):
+        return hi
+    for _ in range(40):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+        if hi / lo < 1.01:
+            break
+    return lo
+
+
+def natural_modes(mass, k):
+    """Undamped natural frequencies (Hz, ascending) and mode shapes of ``(M, K)``."""
+    minv_sqrt = 1.0 / np.sqrt(mass)
+    w2, phi = np.linalg.eigh(minv_sqrt[:, None] * k * minv_sqrt[None, :])
+    freqs = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
+    return freqs, minv_sqrt[:, None] * phi

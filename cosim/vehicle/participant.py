@@ -1,0 +1,179 @@
+"""The 38-DOF coach as a coupling participant.
+
+Wheels are ordered wheelset-major, wheelset 0 leading, left (0) then right (1):
+``wheel = 2 j + side``.
+
+Inputs (each shape (8,)): ``rail_z_m``, ``rail_vz_m_s``, ``rail_y_m``,
+``rail_vy_m_s`` = rail displacement / velocity (z up, y to the left) at each
+contact point.  ``rail_vz_m_s`` is accepted for completeness but unused (the
+Hertz spring is undamped).
+
+Outputs: ``contact_x_m`` (8,) contact positions along the track;
+``contact_force_N`` (8, 3) force exerted by each wheel ON its rail (global
+axes; z negative under load); ``wheel_load_N`` (8,) vertical force of the rail
+on the wheel (>= 0 in normal contact); ``lateral_force_N`` (8,) lateral force
+of the wheel on the rail (+y to the left); ``creep_force_N`` (8, 2)
+longitudinal and lateral (contact-plane) creep force on the wheel;
+``carbody_acc_m_s2`` (3, 2) vertical and lateral car-body acceleration at the
+centre, above bogie 0 and above bogie 1; ``wheelset_y_m`` (4,) wheelset
+lateral displacement.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from cosim.participant import Participant
+
+from . import dynamics as dyn
+from .model import VehicleModel
+
+INPUTS = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
+OUTPUTS = ("contact_x_m", "contact_force_N", "wheel_load_N", "lateral_force_N", "creep_force_N",
+           "carbody_acc_m_s2", "wheelset_y_m")
+
+
+class VehicleParticipant(Participant):
+    """Vehicle participant integrating its own DOFs with Zhai's explicit method.
+
+    Parameters
+    ----------
+    params : VehicleParams
+    speed_kmh : float
+        Constant speed (> 0), km/h.
+    irregularity : Irregularity or None
+        Track irregularity (``None``: perfect track).
+    x_lead0_m : float
+        Position of the leading wheelset at t0, m.
+    geometry : optional
+        Contact geometry object (default: conical from the parameters).
+    saturation : bool
+        Shen-Hedrick-Elkins saturation (default on).
+    subcycle : bool
+        If True (default) ``advance(dt)`` splits ``dt`` into sub-steps below the
+        stability limit and :attr:`critical_dt` is ``inf``; if False,
+        :attr:`critical_dt` is the limit (0.8 x the linear limit).
+    name : str
+    """
+
+    input_names = INPUTS
+    output_names = OUTPUTS
+    n_wheels = 8
+
+    def __init__(self, params, speed_kmh: float, irregularity=None, x_lead0_m: float = 0.0, geometry=None,
+                 saturation: bool = True, subcycle: bool = True, name: str = "vehicle"):
+        super().__init__(name)
+        self.params = params
+        self.model = VehicleModel(params, speed_kmh / 3.6, irregularity, geometry, saturation, x_lead0_m)
+        self.subcycle = subcycle
+        self._rail = {k: np.zeros(8) for k in INPUTS}
+        self.q = self.model.nominal_state()
+        self.v = np.zeros(38)
+        self.a_prev = np.zeros(38)
+        self._cache = None
+        self._h_limit = None
+
+    # ------------------------------------------------------------ factory
+    @classmethod
+    def from_config(cls, section: Mapping, irregularity=None, name: str = "vehicle") -> VehicleParticipant:
+        """Build from a validated scene ``vehicle`` section (see :mod:`cosim.vehicle.schema`)."""
+        from .schema import build_vehicle  # local import: schema imports this module's names
+
+        return build_vehicle(section, irregularity=irregularity, name=name)
+
+    # --------------------------------------------------------- properties
+    @property
+    def vehicle_length_m(self) -> float:
+        """Length over couplers, m."""
+        return self.params.vehicle_length_m
+
+    @property
+    def stable_substep_dt_s(self) -> float:
+        """0.8 x the linear stability limit of the integrator (computed once at :meth:`initialize`)."""
+        if self._h_limit is None:
+            kt, ct = dyn.linearise(self.model, self.q, self.t_s, self._rail)
+            self._h_limit = 0.8 * dyn.critical_step(self.model.mass, kt, ct)
+        return self._h_limit
+
+    @property
+    def critical_dt(self) -> float:
+        return float("inf") if self.subcycle else self.stable_substep_dt_s
+
+    def static_wheel_loads_N(self) -> np.ndarray:
+        """Design static wheel loads, weight / 8 each (symmetric coach), N, shape (8,)."""
+        return np.full(8, self.params.static_wheel_load_N)
+
+    def contact_x_m(self, t_s: float | None = None) -> np.ndarray:
+        """Contact positions (8,) at time ``t_s`` (default: now), m."""
+        return np.repeat(self.model.contact_x_m(self.t_s if t_s is None else t_s), 2)
+
+    # --------------------------------------------------------------- hooks
+    def _set_inputs(self, inputs: Mapping) -> None:
+        for k, val in inputs.items():
+            arr = np.asarray(val, dtype=float).reshape(8)
+            if not np.array_equal(arr, self._rail[k]):
+                self._rail[k] = arr.copy()
+                self._cache = None
+
+    def _initialize(self) -> None:
+        self.q = dyn.static_equilibrium(self.model, self.t_s, self._rail)
+        self.v = np.zeros(38)
+        self._cache = None
+        self.a_prev = self._evaluate()[0]
+        self._h_limit = None
+        _ = self.stable_substep_dt_s
+
+    def _evaluate(self):
+        if self._cache is None:
+            gen, c = self.model.forces(self.q, self.v, self.t_s, self._rail)
+            self._cache = (gen * self.model.minv, c)
+        return self._cache
+
+    def _advance(self, dt_s: float) -> None:
+        n = max(1, int(np.ceil(dt_s / self.stable_substep_dt_s - 1e-9))) if self.subcycle else 1
+        h = dt_s / n
+        t = self.t_s
+        for k in range(n):
+            if k:
+                gen, _ = self.model.forces(self.q, self.v, t, self._rail)
+                a = gen * self.model.minv
+            else:
+                a = self._evaluate()[0]
+            self.q, self.v = dyn.zhai_step(self.q, self.v, a, self.a_prev, h)
+            self.a_prev = a
+            t += h
+        self._cache = None
+
+    def _get_outputs(self) -> dict:
+        if self._cache is None:
+            # time has already been advanced by the base class when outputs are requested
+            gen, c = self.model.forces(self.q, self.v, self.t_s, self._rail)
+            self._cache = (gen * self.model.minv, c)
+        acc, c = self._cache
+        on_wheel = np.stack([c["fx"], c["fy"], c["fz"]], axis=-1).reshape(8, 3)
+        xb = self.params.half_bogie_distance_m
+        az = acc[2] - np.array([0.0, xb, -xb]) * acc[4]
+        ay = acc[1] + np.array([0.0, xb, -xb]) * acc[5]
+        return {
+            "contact_x_m": self.contact_x_m(),
+            "contact_force_N": -on_wheel,
+            "wheel_load_N": on_wheel[:, 2].copy(),
+            "lateral_force_N": -on_wheel[:, 1],
+            "creep_force_N": np.stack([c["fx"], c["f_lat"]], axis=-1).reshape(8, 2),
+            "carbody_acc_m_s2": np.stack([az, ay], axis=1),
+            "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
+        }
+
+    def _save_state(self):
+        return (self.q.copy(), self.v.copy(), self.a_prev.copy(), {k: v.copy() for k, v in self._rail.items()})
+
+    def _restore_state(self, state) -> None:
+        q, v, a, rail = state
+        self.q, self.v, self.a_prev = q.copy(), v.copy(), a.copy()
+        self._rail = {k: val.copy() for k, val in rail.items()}
+        self._cache = None
+
+    def _state_arrays(self):
+        return (self.q, self.v)
