@@ -67,7 +67,7 @@ SUBGRADE = Section("subgrade", (
 ENDS = Section("ends", (
     Key("type", str, "absorbing", choices=("absorbing", "free", "clamped"), doc="rail end condition"),
     Key("absorbing_bays", int, 12, "-", min=1, doc="sleeper bays of graded damping at each end"),
-    Key("absorbing_alpha_1_s", F, 600.0, "1/s", **POS,
+    Key("absorbing_alpha_1_s", F, 1500.0, "1/s", **POS,
         doc="peak mass-proportional damping rate at the rail end"),
 ), doc="viscoelastic non-reflecting rail ends")
 

@@ -1,0 +1,23 @@
+"""Shared test helpers (not tests)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.config.scene import scene_from_dict
+
+
+def scene(sleepers=(50, 20, 150), overrides=(), **top):
+    """A validated moving-load scene on the paper's zone layout (overridable)."""
+    raw = {
+        "track": {"zones": [{"name": f"z{i}", "sleepers": n} for i, n in enumerate(sleepers)]},
+        "loads": {"start_x_m": 9.0, "wheels": [{"offset_m": 0.0, "vertical_N": 7.0e4}]},
+        "run_length_m": 1.0,
+    }
+    raw.update(top)
+    return scene_from_dict(raw, list(overrides))
+
+
+def fit_order(h, err) -> float:
+    """Slope of log(err) against log(h) by least squares."""
+    return float(np.polyfit(np.log(h), np.log(err), 1)[0])

@@ -1,0 +1,154 @@
+"""38-DOF coach: matrices, static equilibrium, natural frequencies, symmetry, participant API."""
+
+import numpy as np
+import pytest
+
+from cosim.errors import ConfigError
+from cosim.irregularity import Irregularity
+from cosim.vehicle import VehicleParticipant, dof_labels, load_vehicle_file
+from cosim.vehicle import dynamics as dyn
+from cosim.vehicle.assembly import assemble
+from cosim.vehicle.contact import hertz_compression
+from cosim.vehicle.model import VehicleModel
+from cosim.vehicle.schema import build_vehicle, validate_vehicle_section
+
+P = load_vehicle_file("crh380a")
+G = 9.81
+
+
+def test_matrices_symmetric_and_dof_table():
+    m, k, c = assemble(P)
+    assert len(dof_labels()) == 38 and m.shape == k.shape == c.shape == (38, 38)
+    np.testing.assert_allclose(k, k.T, atol=1e-6)
+    # suspension alone: positive semi-definite; the rigid-body modes of the free vehicle
+    # (translations y, z, rotations roll, pitch, yaw, plus 4 spin angles) have zero stiffness
+    w = np.linalg.eigvalsh(k)
+    assert w.min() > -1e-6 * w.max()
+    freqs, _ = dyn.natural_modes(np.diag(m), k)
+    assert np.sum(freqs < 1e-3) == 9
+
+
+def test_static_wheel_load_and_compression():
+    veh = VehicleParticipant(P, 300.0)
+    veh.initialize()
+    out = veh.get_outputs()
+    weight = P.total_mass_kg * G
+    # equilibrium solved to 1e-6 N: every wheel carries weight / 8 to 1e-8 relative
+    np.testing.assert_allclose(out["wheel_load_N"], weight / 8, rtol=1e-8)
+    np.testing.assert_allclose(veh.static_wheel_loads_N(), weight / 8, rtol=1e-12)
+    assert out["contact_force_N"][:, 2].sum() == pytest.approx(-weight, rel=1e-8)
+    # Hertz compression along the normal equals G N^(2/3) (N = normal force), to round-off
+    model, q = veh.model, veh.q
+    _, c = model.forces(q, veh.v, 0.0, dyn.ZERO_RAIL)
+    dz = -(q[18:].reshape(4, 5)[:, 1:2] + model.ry * q[18:].reshape(4, 5)[:, 2:3] - c["dr"])
+    np.testing.assert_allclose(dz * np.cos(c["delta"]), hertz_compression(c["normal"], P.hertz_G_m_N23),
+                               rtol=1e-12)
+
+
+def test_no_transient_from_static_start_on_deflected_rail():
+    veh = VehicleParticipant(P, 300.0)
+    sag = -1e-3 - 2e-4 * np.arange(8) % 3  # a non-uniform static rail deflection, m
+    veh.set_inputs({"rail_z_m": sag})
+    veh.initialize()
+    p0 = veh.get_outputs()["wheel_load_N"]
+    for _ in range(500):
+        veh.advance(1e-4)
+    p1 = veh.get_outputs()["wheel_load_N"]
+    # equilibrium start: after 0.05 s the loads have moved by < 1 N out of 65 kN (no drop-on transient)
+    assert np.max(np.abs(p1 - p0)) < 1.0
+    # the static loads still sum to the weight
+    assert p0.sum() == pytest.approx(P.total_mass_kg * G, rel=1e-8)
+
+
+def _vertical_model(speed_m_s=80.0, **changes):
+    return VehicleModel(P.replace(**changes), speed_m_s)
+
+
+def test_natural_frequencies_eigen_vs_time_response():
+    model = _vertical_model(cpz_N_s_m=0.0, csz_N_s_m=0.0)
+    q = dyn.static_equilibrium(model)
+    kt, _ = dyn.linearise(model, q)
+    freqs, modes = dyn.natural_modes(model.mass, 0.5 * (kt + kt.T))
+    lab = dof_labels()
+
+    def mode_freq(label):
+        i = lab.index(label)
+        share = np.abs(modes[i]) * np.sqrt(model.mass[i]) / np.linalg.norm(modes * np.sqrt(model.mass)[:, None],
+                                                                           axis=0)
+        return freqs[np.argmax(share)]
+
+    f_bounce, f_pitch = mode_freq("carbody.z"), mode_freq("carbody.pitch")
+    f_bogie = [mode_freq("bogie0.z"), mode_freq("bogie0.roll")]
+    # published order of magnitude: car-body bounce and pitch near 1 Hz, bogie modes 6-10 Hz
+    # (bogie pitch is ~12 Hz with this set's small pitch inertia 1249 kg m^2; not asserted)
+    assert 0.6 < f_bounce < 1.5 and 0.6 < f_pitch < 1.5
+    assert all(6.0 < f < 10.0 for f in f_bogie)
+    # time response of the undamped coach after a car-body drop of 5 mm: the zero crossings
+    # give the bounce frequency; 1 % covers the 0.1 ms sampling and the Zhai-method period error
+    veh = VehicleParticipant(P.replace(cpz_N_s_m=0.0, csz_N_s_m=0.0), 80 * 3.6)
+    veh.initialize()
+    z0 = veh.q[2]
+    veh.q[2] += 5e-3
+    veh._cache = None
+    zs = []
+    for _ in range(4000):
+        veh.advance(1e-3)
+        zs.append(veh.q[2] - z0)
+    zs = np.array(zs)
+    cross = np.nonzero(np.diff(np.sign(zs)) > 0)[0]
+    f_sim = (cross.size - 1) / ((cross[-1] - cross[0]) * 1e-3)
+    assert f_sim == pytest.approx(f_bounce, rel=0.01)
+
+
+def test_symmetric_vehicle_straight_track_zero_lateral():
+    irr = Irregularity.harmonic("vertical", 3e-3, 10.0, x_start_m=5.0, n_waves=2)
+    veh = VehicleParticipant(P, 300.0, irr, x_lead0_m=0.0)
+    veh.initialize()
+    lat = [1, 3, 5] + [i + d for i in (6, 12) for d in (1, 3, 5)] + [i + d for i in (18, 23, 28, 33)
+                                                                         for d in (0, 2, 4)]
+    fz = []
+    for _ in range(3000):
+        veh.advance(1e-4)
+        out = veh.get_outputs()
+        fz.append(out["wheel_load_N"][0])
+    # the vertical excitation is real (loads change by kN) ...
+    assert np.ptp(fz) > 1e3
+    # ... but nothing lateral happens: exact symmetry, round-off level only
+    assert np.max(np.abs(veh.q[lat])) < 1e-12
+    assert np.max(np.abs(out["wheelset_y_m"])) < 1e-12
+    assert np.max(np.abs(out["lateral_force_N"][0::2] + out["lateral_force_N"][1::2])) < 1e-6
+
+
+def test_outputs_shapes_and_save_restore():
+    veh = VehicleParticipant(P, 350.0, Irregularity.from_spectrum("german_low", 500, 2, 80, seed=2), 40.0)
+    veh.initialize()
+    out = veh.get_outputs()
+    shapes = {"contact_x_m": (8,), "contact_force_N": (8, 3), "wheel_load_N": (8,), "lateral_force_N": (8,),
+              "creep_force_N": (8, 2), "carbody_acc_m_s2": (3, 2), "wheelset_y_m": (4,)}
+    assert {k: np.shape(v) for k, v in out.items()} == shapes
+    assert out["contact_x_m"][0] == 40.0 and out["contact_x_m"][-1] == pytest.approx(40.0 - 20.0)
+    s = veh.save_state()
+    for _ in range(20):
+        veh.advance(1e-4)
+    a = veh.get_outputs()["contact_force_N"]
+    veh.restore_state(s)
+    for _ in range(20):
+        veh.advance(1e-4)
+    np.testing.assert_array_equal(veh.get_outputs()["contact_force_N"], a)
+    assert veh.get_outputs()["contact_x_m"][0] == pytest.approx(40.0 + 350 / 3.6 * 20e-4)
+
+
+def test_bad_input_collects_all_problems(tmp_path):
+    bad = {"speed_kmh": 0.0, "parameters": {"carbody_mass_kg": -1.0, "kpz_N_m": 0.0},
+           "irregularity": {"spectrum": "china", "wavelength_min_m": 1.0, "wavelength_max_m": 120.0}}
+    problems = validate_vehicle_section(bad, track_length_m=20.0)
+    keys = {p.key for p in problems}
+    assert {"vehicle.speed_kmh", "vehicle.parameters.carbody_mass_kg", "vehicle.parameters.kpz_N_m",
+            "vehicle.irregularity.wavelength_min_m/max_m", "vehicle.parameters.vehicle_length_m"} <= keys
+    with pytest.raises(ConfigError) as exc:
+        build_vehicle({"parameters_file": str(tmp_path / "none.yaml"),
+                       "irregularity": {"spectrum": "martian"}})
+    keys = {p.key for p in exc.value.problems}
+    assert keys == {"vehicle.parameters_file", "vehicle.irregularity.spectrum"}
+    veh = build_vehicle({"speed_kmh": 250.0, "irregularity": {"source": "none"}})
+    assert veh.model.speed_m_s == pytest.approx(250 / 3.6) and veh.vehicle_length_m == 25.0
