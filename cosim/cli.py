@@ -34,14 +34,20 @@ def main() -> None:
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="override a scene key by dotted path, e.g. --set speed_kmh=350 (repeatable)")
 @click.option("--quiet", is_flag=True, help="no progress bar and no summary")
-def run(config, out, overrides, quiet):
+@click.option("--skip-complete", is_flag=True,
+              help="do nothing if OUT already holds a complete run of the same resolved scene")
+def run(config, out, overrides, quiet, skip_complete):
     """Run the scene CONFIG and write an HDF5 results file."""
     from .config.scene import load_scene
-    from .runner import run as run_scene
+    from .runner import is_complete, run as run_scene
 
     try:
         scene = load_scene(config, list(overrides))
         out = out or str(Path("runs") / (Path(config).stem + ".h5"))
+        if skip_complete and is_complete(out, scene):
+            if not quiet:
+                click.echo(f"{out}: complete run of this scene exists, skipped")
+            return
         summary = run_scene(scene, out, progress=not quiet)
     except ConfigError as exc:
         _fail(exc, 2)

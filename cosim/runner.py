@@ -107,6 +107,18 @@ class Simulation:
         return {"snapshots/time_s": self.track.t_s, "snapshots/rail_z_m": w}
 
 
+def is_complete(path, scene) -> bool:
+    """True if ``path`` holds a complete run of exactly this resolved scene."""
+    import h5py
+    import yaml
+
+    try:
+        with h5py.File(path, "r") as f:
+            return f.attrs.get("status") == "complete" and yaml.safe_load(f.attrs["config_yaml"]) == scene.resolved
+    except (OSError, KeyError):
+        return False
+
+
 def run(scene, out_path, progress: bool = True) -> RunSummary:
     """Run ``scene`` and write results to ``out_path``.
 
