@@ -39,7 +39,8 @@ def main() -> None:
 def run(config, out, overrides, quiet, skip_complete):
     """Run the scene CONFIG and write an HDF5 results file."""
     from .config.scene import load_scene
-    from .runner import is_complete, run as run_scene
+    from .runner import is_complete
+    from .runner import run as run_scene
 
     try:
         scene = load_scene(config, list(overrides))

@@ -92,10 +92,21 @@ class Integrator(ABC):
 
 
 class _Implicit(Integrator):
-    """Shared machinery: effective matrix K + c0 M + c1 C, factorised once."""
+    """Shared machinery of the implicit methods.
 
-    def _factorize(self, c0: float, c1: float) -> None:
+    The effective matrix ``K + c0 M + c1 C`` is factorised once. The
+    right-hand side is linear in the state,
+    ``F + M (m_u u + m_v v + m_a a) + C (c_u u + c_v v + c_a a)``, so a step
+    costs two sparse products and one banded solve.
+    """
+
+    def _prepare(self, c0: float, c1: float, B_blocks) -> None:
         self._solve = factorize(self.K + c0 * self.M + c1 * self.C)
+        self._coef = np.array(B_blocks, dtype=float).T  # rows: M, C; columns: u, v, a
+
+    def _rhs(self, F) -> np.ndarray:
+        wm, wc = self._coef @ np.stack([self.u, self.v, self.a])
+        return F + self.M @ wm + self.C @ wc
 
 
 class Newmark(_Implicit):
@@ -106,19 +117,19 @@ class Newmark(_Implicit):
     def __init__(self, M, C, K, dt_s, beta: float = 0.25, gamma: float = 0.5):
         super().__init__(M, C, K, dt_s)
         self.beta, self.gamma = beta, gamma
-        h = self.dt_s
-        self._factorize(1.0 / (beta * h * h), gamma / (beta * h))
+        h, b, g = self.dt_s, beta, gamma
+        c0, c1 = 1.0 / (b * h * h), g / (b * h)
+        # u_p = u + h v + (1/2 - b) h^2 a,  v_p = v + (1 - g) h a;  rhs = F + M c0 u_p + C (c1 u_p - v_p)
+        self._prepare(c0, c1, [(c0, c1), (c0 * h, c1 * h - 1.0),
+                               (c0 * (0.5 - b) * h * h, c1 * (0.5 - b) * h * h - (1 - g) * h)])
+        self._c0 = c0
 
     def step(self, F_next):
         h, b, g = self.dt_s, self.beta, self.gamma
+        u_new = self._solve(self._rhs(F_next))
         u_p = self.u + h * self.v + (0.5 - b) * h * h * self.a
-        v_p = self.v + (1 - g) * h * self.a
-        # u = u_p + b h^2 a_new ; v = v_p + g h a_new  =>  K_eff u = F + M u_p/(b h^2) + C(...)
-        c0, c1 = 1.0 / (b * h * h), g / (b * h)
-        rhs = F_next + self.M @ (c0 * u_p) + self.C @ (c1 * u_p - v_p)
-        u_new = self._solve(rhs)
-        a_new = c0 * (u_new - u_p)
-        self.v = v_p + g * h * a_new
+        a_new = self._c0 * (u_new - u_p)
+        self.v = self.v + (1 - g) * h * self.a + g * h * a_new
         self.u, self.a, self.F = u_new, a_new, np.asarray(F_next, dtype=float)
 
 
@@ -131,24 +142,19 @@ class WilsonTheta(_Implicit):
         super().__init__(M, C, K, dt_s)
         self.theta = float(theta)
         tau = self.theta * self.dt_s
-        self._a0, self._a1 = 6.0 / tau**2, 3.0 / tau
-        self._factorize(self._a0, self._a1)
+        a0, a1 = 6.0 / tau**2, 3.0 / tau
+        self._a0, self._a1 = a0, a1
+        # rhs = F_theta + M (a0 u + 2 a1 v + 2 a) + C (a1 u + 2 v + tau/2 a)
+        self._prepare(a0, a1, [(a0, a1), (2 * a1, 2.0), (2.0, 0.5 * tau)])
 
     def step(self, F_next):
         th, h = self.theta, self.dt_s
-        tau = th * h
-        a0, a1 = self._a0, self._a1
-        F_th = self.F + th * (F_next - self.F)
-        rhs = (
-            F_th
-            + self.M @ (a0 * self.u + 2 * a1 * self.v + 2.0 * self.a)
-            + self.C @ (a1 * self.u + 2.0 * self.v + 0.5 * tau * self.a)
-        )
-        u_th = self._solve(rhs)
-        a_new = (a0 / th) * (u_th - self.u) - (2 * a1 / th) * self.v + (1.0 - 3.0 / th) * self.a
-        v_new = self.v + 0.5 * h * (a_new + self.a)
+        F_next = np.asarray(F_next, dtype=float)
+        u_th = self._solve(self._rhs(self.F + th * (F_next - self.F)))
+        a_new = (self._a0 / th) * (u_th - self.u) - (2 * self._a1 / th) * self.v + (1.0 - 3.0 / th) * self.a
         self.u = self.u + h * self.v + h * h / 6.0 * (a_new + 2.0 * self.a)
-        self.v, self.a, self.F = v_new, a_new, np.asarray(F_next, dtype=float)
+        self.v = self.v + 0.5 * h * (a_new + self.a)
+        self.a, self.F = a_new, F_next
 
 
 class ZhaiExplicit(Integrator):

@@ -12,10 +12,7 @@ W = 2 * np.pi  # 1 Hz oscillator
 def _forced_error(method, h, zeta=0.05, t_end=1.3):
     """Error at t_end for u'' + 2 zeta w u' + w^2 u = sin(2t) from rest, against the exact solution."""
     M, C, K = sp.diags([1.0]), sp.diags([2 * zeta * W]), sp.diags([W**2])
-    if method == "zhai":
-        integ = make_integrator(method, M, C, K, h)
-    else:
-        integ = make_integrator(method, M, C, K, h)
+    integ = make_integrator(method, M, C, K, h)
     integ.initialize([0.0], [0.0], [0.0])
     n = int(round(t_end / h))
     for i in range(1, n + 1):
@@ -28,7 +25,8 @@ def _forced_error(method, h, zeta=0.05, t_end=1.3):
     c1 = -B
     c2 = (-A * Om + zeta * W * c1) / wd
     t = n * h
-    exact = A * np.sin(Om * t) + B * np.cos(Om * t) + np.exp(-zeta * W * t) * (c1 * np.cos(wd * t) + c2 * np.sin(wd * t))
+    homogeneous = np.exp(-zeta * W * t) * (c1 * np.cos(wd * t) + c2 * np.sin(wd * t))
+    exact = A * np.sin(Om * t) + B * np.cos(Om * t) + homogeneous
     return abs(integ.u[0] - exact)
 
 

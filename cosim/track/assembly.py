@@ -78,8 +78,8 @@ def rail_sections(rail) -> tuple[BeamSection, BeamSection]:
     timo = rail.model == "timoshenko"
     rho = rail.mass_kg_m / rail.area_m2
 
-    def sec(I, kappa):
-        return BeamSection(rail.E_Pa * I, rail.mass_kg_m, rho * I if timo else 0.0,
+    def sec(inertia, kappa):
+        return BeamSection(rail.E_Pa * inertia, rail.mass_kg_m, rho * inertia if timo else 0.0,
                            kappa * rail.G_Pa * rail.area_m2 if timo else float("inf"))
 
     return sec(rail.Iy_m4, rail.kappa_vertical), sec(rail.Iz_m4, rail.kappa_lateral)

@@ -54,17 +54,19 @@ def shape_w(xi: np.ndarray, length_m: float, phi: float) -> np.ndarray:
     ndarray, shape (len(xi), 4)
     """
     xi = np.atleast_1d(np.asarray(xi, dtype=float))
-    L, c = length_m, 1.0 / (1.0 + phi)
-    x2, x3 = xi**2, xi**3
-    return c * np.stack(
-        [
-            2 * x3 - 3 * x2 - phi * xi + 1 + phi,
-            L * (x3 - (2 + phi / 2) * x2 + (1 + phi / 2) * xi),
-            -(2 * x3 - 3 * x2 - phi * xi),
-            L * (x3 - (1 - phi / 2) * x2 - (phi / 2) * xi),
-        ],
-        axis=-1,
-    )
+    powers = np.power.outer(xi, np.arange(4.0))  # 1, xi, xi^2, xi^3
+    return powers @ _w_coefficients(length_m, phi)
+
+
+def _w_coefficients(L: float, phi: float) -> np.ndarray:
+    """Polynomial coefficients (rows: 1, xi, xi^2, xi^3) of the four deflection shape functions."""
+    c = 1.0 / (1.0 + phi)
+    return c * np.array([
+        [1 + phi, 0.0, 0.0, 0.0],
+        [-phi, L * (1 + phi / 2), phi, -L * phi / 2],
+        [-3.0, -L * (2 + phi / 2), 3.0, -L * (1 - phi / 2)],
+        [2.0, L, -2.0, L],
+    ])
 
 
 def _shape_w_dx(xi, L, phi):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .beam import shape_w
+from .beam import _w_coefficients
 from .layout import Layout
 
 
@@ -27,6 +27,11 @@ class RailPoints:
         Positions along the track.
     rails : array_like of int, shape (n,)
         Rail of each point (0 left, 1 right).
+
+    Attributes
+    ----------
+    on_rail : ndarray of bool
+        False for points beyond the rail ends (they get zero weight).
     """
 
     def __init__(self, layout: Layout, rail_dofs: np.ndarray, phi: float, x_m, rails):
@@ -35,21 +40,22 @@ class RailPoints:
         e, xi, self.on_rail = layout.locate(x)
         d = rail_dofs[rails]  # (n, n_nodes, k)
         n = np.arange(len(x))
-        self.bend_dofs = np.column_stack([d[n, e, 0], d[n, e, 1], d[n, e + 1, 0], d[n, e + 1, 1]])
-        self.bend_w = shape_w(xi, layout.element_length_m, phi) * self.on_rail[:, None]
+        self.bend_dofs = d[n[:, None], e[:, None] + [0, 0, 1, 1], [0, 1, 0, 1]]
+        powers = xi[:, None] ** np.arange(4.0)
+        self.bend_w = (powers @ _w_coefficients(layout.element_length_m, phi)) * self.on_rail[:, None]
         if rail_dofs.shape[2] > 2:  # torsion: linear interpolation
-            self.tors_dofs = np.column_stack([d[n, e, 2], d[n, e + 1, 2]])
+            self.tors_dofs = d[n[:, None], e[:, None] + [0, 1], 2]
             self.tors_w = np.column_stack([1.0 - xi, xi]) * self.on_rail[:, None]
         else:
             self.tors_dofs = self.tors_w = None
 
     def bending(self, u: np.ndarray) -> np.ndarray:
         """Interpolated bending displacement (w or v) at the points."""
-        return np.einsum("ij,ij->i", self.bend_w, u[self.bend_dofs])
+        return (self.bend_w * u[self.bend_dofs]).sum(axis=1)
 
     def torsion(self, u: np.ndarray) -> np.ndarray:
         """Interpolated torsion angle at the points (rad)."""
-        return np.einsum("ij,ij->i", self.tors_w, u[self.tors_dofs])
+        return (self.tors_w * u[self.tors_dofs]).sum(axis=1)
 
     def add_forces(self, F: np.ndarray, force: np.ndarray, moment: np.ndarray | None = None) -> None:
         """Add point forces (and torsional moments) into the load vector ``F``."""

@@ -74,10 +74,10 @@ class Layout:
         on_rail : ndarray of bool
             False for points beyond either rail end.
         """
-        s = (np.asarray(x_m, dtype=float) - self.x0_m) / self.element_length_m
+        s = (np.asarray(x_m, dtype=float) - self.x0_m) * (1.0 / self.element_length_m)
         on_rail = (s >= 0.0) & (s <= self.n_elements)
-        e = np.clip(np.floor(s).astype(int), 0, self.n_elements - 1)
-        xi = np.clip(s - e, 0.0, 1.0)
+        e = np.minimum(np.maximum(s.astype(int), 0), self.n_elements - 1)  # truncation = floor for s >= 0
+        xi = np.minimum(np.maximum(s - e, 0.0), 1.0)
         return e, xi, on_rail
 
     def nearest_sleeper(self, x_m: float) -> int:

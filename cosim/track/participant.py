@@ -70,6 +70,7 @@ class TrackParticipant(Participant):
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3))}
+        self._points = None
 
     @property
     def subsystems(self):
@@ -84,10 +85,20 @@ class TrackParticipant(Participant):
     def _set_inputs(self, inputs):
         for k, v in inputs.items():
             self._inputs[k] = np.array(v, dtype=float).reshape(self._inputs[k].shape)
+        if "contact_x_m" in inputs:
+            self._points = None
+
+    def points(self, sub) -> RailPoints:
+        """Shape-function weights at the current contact positions (cached until they move)."""
+        if self._points is None:
+            x = self._inputs["contact_x_m"]
+            self._points = {s.name: RailPoints(self.layout, s.rail_dofs, s.phi, x, self.contact_rails)
+                            for s in self.subsystems}
+        return self._points[sub.name]
 
     def _load(self, sub) -> np.ndarray:
         F = np.zeros(sub.n_dofs)
-        pts = RailPoints(self.layout, sub.rail_dofs, sub.phi, self._inputs["contact_x_m"], self.contact_rails)
+        pts = self.points(sub)
         f = self._inputs["contact_force_N"]
         react, torque = self._inputs["dem_reaction_N"], self._inputs["dem_reaction_torque_Nm"]
         if sub.name == "vertical":
@@ -111,18 +122,17 @@ class TrackParticipant(Participant):
             self.integrators[sub.name].step(self._load(sub))
 
     def _get_outputs(self):
-        x = self._inputs["contact_x_m"]
         out = {}
         V = self.integrators["vertical"]
-        pv = RailPoints(self.layout, self.vertical.rail_dofs, self.vertical.phi, x, self.contact_rails)
+        pv = self.points(self.vertical)
         out["rail_z_m"], out["rail_vz_m_s"] = pv.bending(V.u), pv.bending(V.v)
         if self.lateral is not None:
             L = self.integrators["lateral"]
-            pl = RailPoints(self.layout, self.lateral.rail_dofs, self.lateral.phi, x, self.contact_rails)
+            pl = self.points(self.lateral)
             out["rail_y_m"] = pl.bending(L.u) - self.hr_m * pl.torsion(L.u)
             out["rail_vy_m_s"] = pl.bending(L.v) - self.hr_m * pl.torsion(L.v)
         else:
-            out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(x))
+            out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(self.contact_rails))
         out.update(self.dem_sleeper_kinematics())
         return out
 
@@ -150,6 +160,7 @@ class TrackParticipant(Participant):
         for k, s in ints.items():
             self.integrators[k].set_state(s)
         self._inputs = {k: v.copy() for k, v in inputs.items()}
+        self._points = None
 
     def _state_arrays(self):
         return tuple(a for i in self.integrators.values() for a in (i.u, i.v))
