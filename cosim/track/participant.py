@@ -50,7 +50,7 @@ class TrackParticipant(Participant):
 
     input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm")
     output_names = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s", "dem_sleeper_displacement_m",
-                    "dem_sleeper_velocity_m_s", "dem_sleeper_omega_rad_s")
+                    "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad", "dem_sleeper_omega_rad_s")
 
     def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track"):
         super().__init__(name)
@@ -137,19 +137,19 @@ class TrackParticipant(Participant):
         return out
 
     def dem_sleeper_kinematics(self) -> dict:
-        """Displacement, velocity and roll rate of the DEM-supported sleepers, (n_dem, 3)."""
+        """Displacement, velocity, rotation and angular velocity of the DEM-supported sleepers, (n_dem, 3)."""
         n = len(self.dem_sleepers)
-        disp, vel, omega = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        disp, vel, rot, omega = (np.zeros((n, 3)) for _ in range(4))
         V = self.integrators["vertical"]
-        disp[:, 2] = V.u[self.vertical.sleeper_dofs["z"][self.dem_sleepers]]
-        vel[:, 2] = V.v[self.vertical.sleeper_dofs["z"][self.dem_sleepers]]
-        omega[:, 0] = V.v[self.vertical.sleeper_dofs["roll"][self.dem_sleepers]]
+        zs, roll = self.vertical.sleeper_dofs["z"][self.dem_sleepers], self.vertical.sleeper_dofs["roll"][self.dem_sleepers]
+        disp[:, 2], vel[:, 2] = V.u[zs], V.v[zs]
+        rot[:, 0], omega[:, 0] = V.u[roll], V.v[roll]
         if self.lateral is not None:
             L = self.integrators["lateral"]
             disp[:, 1] = L.u[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
             vel[:, 1] = L.v[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
         return {"dem_sleeper_displacement_m": disp, "dem_sleeper_velocity_m_s": vel,
-                "dem_sleeper_omega_rad_s": omega}
+                "dem_sleeper_rotation_rad": rot, "dem_sleeper_omega_rad_s": omega}
 
     def _save_state(self):
         return ({k: i.get_state() for k, i in self.integrators.items()},
