@@ -141,7 +141,8 @@ class TrackParticipant(Participant):
         n = len(self.dem_sleepers)
         disp, vel, rot, omega = (np.zeros((n, 3)) for _ in range(4))
         V = self.integrators["vertical"]
-        zs, roll = self.vertical.sleeper_dofs["z"][self.dem_sleepers], self.vertical.sleeper_dofs["roll"][self.dem_sleepers]
+        dofs = self.vertical.sleeper_dofs
+        zs, roll = dofs["z"][self.dem_sleepers], dofs["roll"][self.dem_sleepers]
         disp[:, 2], vel[:, 2] = V.u[zs], V.v[zs]
         rot[:, 0], omega[:, 0] = V.u[roll], V.v[roll]
         if self.lateral is not None:
