@@ -46,10 +46,11 @@ class StepInfo:
 class CouplingScheme:
     """Base: participants in execution order and the exchanges between them."""
 
-    def __init__(self, participants: list[Participant], exchanges: list[Exchange]):
+    def __init__(self, participants: list[Participant], exchanges: list[Exchange], init_order=None):
         self.participants = list(participants)
         self.by_name = {p.name: p for p in self.participants}
         self.exchanges = list(exchanges)
+        self.init_order = [p.name for p in self.participants] if init_order is None else list(init_order)
         self.steps = 0
 
     def feed(self, target: Participant, override: dict | None = None) -> None:
@@ -66,8 +67,9 @@ class CouplingScheme:
             target.set_inputs(inputs)
 
     def initialize(self, t0_s: float = 0.0) -> None:
-        """Feed and initialise participants in order (each starts in equilibrium with its inputs)."""
-        for p in self.participants:
+        """Feed and initialise participants in ``init_order`` (each starts in equilibrium with its inputs)."""
+        for name in self.init_order:
+            p = self.by_name[name]
             self.feed(p)
             p.initialize(t0_s)
 
@@ -142,8 +144,8 @@ class ImplicitScheme(CouplingScheme):
     max_iterations : int
     """
 
-    def __init__(self, participants, exchanges, iterated, relaxation, tolerance, max_iterations):
-        super().__init__(participants, exchanges)
+    def __init__(self, participants, exchanges, iterated, relaxation, tolerance, max_iterations, init_order=None):
+        super().__init__(participants, exchanges, init_order)
         self.iterated = list(iterated)
         self.relaxation = relaxation
         self.tolerance = tolerance
@@ -191,9 +193,10 @@ class ImplicitScheme(CouplingScheme):
         return out
 
 
-def make_scheme(cfg, participants, exchanges, iterated) -> CouplingScheme:
+def make_scheme(cfg, participants, exchanges, iterated, init_order=None) -> CouplingScheme:
     """Build the scheme named by the scene's ``coupling`` section."""
     if cfg.scheme == "explicit":
-        return ExplicitScheme(participants, exchanges)
+        return ExplicitScheme(participants, exchanges, init_order)
     relax = (AitkenRelaxation if cfg.relaxation == "aitken" else ConstantRelaxation)(cfg.omega)
-    return ImplicitScheme(participants, exchanges, iterated, relax, cfg.tolerance_N, cfg.max_iterations)
+    return ImplicitScheme(participants, exchanges, iterated, relax, cfg.tolerance_N, cfg.max_iterations,
+                          init_order)

@@ -12,17 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .coupling import Exchange, make_scheme
+from .coupling import make_scheme
 from .errors import ConfigError, Problem, StabilityError
-from .loads import MovingLoads
 from .progress import Progress
 from .provenance import metadata
 from .recorder import Recorder
+from .sources import VEHICLE_CHANNELS, VEHICLE_TRACK_DT_MAX_S, make_source, settle
 from .track.participant import TrackParticipant
 from .track.probes import TrackProbes
-
-RAIL_TO_TRACK = [("rail_z_m", "rail_z_m"), ("rail_vz_m_s", "rail_vz_m_s"), ("rail_y_m", "rail_y_m"),
-                 ("rail_vy_m_s", "rail_vy_m_s")]
 
 
 @dataclass
@@ -51,33 +48,49 @@ class Simulation:
     def __init__(self, scene):
         self.scene = scene
         cfg = scene.cfg
-        self.source = MovingLoads(cfg.loads, scene.speed_m_s)
-        self.track = TrackParticipant(cfg.track, scene.zone_of_sleeper("ballast"), self.source.contact_rails,
-                                      cfg.dt_s, cfg.integrator, lateral=self.source.lateral)
-        exchanges = [Exchange("loads", "contact_x_m", "track", "contact_x_m"),
-                     Exchange("loads", "contact_force_N", "track", "contact_force_N")]
+        src = make_source(scene)
+        self.source, self.is_vehicle = src.participant, src.is_vehicle
+        self.contact_rails = src.contact_rails
+        self.track = TrackParticipant(cfg.track, scene.zone_of_sleeper("ballast"), src.contact_rails,
+                                      cfg.dt_s, cfg.integrator, lateral=src.lateral)
         self.participants = [self.source, self.track]
-        self.scheme = make_scheme(cfg.coupling, self.participants, exchanges, iterated=[])
+        self.exchanges = src.exchanges
+        self.scheme = make_scheme(cfg.coupling, self.participants, src.exchanges, iterated=src.iterated or [],
+                                  init_order=[])
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
 
     def _check_steps(self) -> None:
         """Refuse a master step above any participant's stability limit (before anything runs)."""
         dt = self.scene.cfg.dt_s
+        if self.is_vehicle and dt > VEHICLE_TRACK_DT_MAX_S:
+            raise ConfigError([Problem("dt_s", dt, f"the staggered vehicle-track coupling is unstable above "
+                                                   f"{VEHICLE_TRACK_DT_MAX_S:g} s (measured; docs/vehicle.md); "
+                                                   f"use dt_s <= {VEHICLE_TRACK_DT_MAX_S:g}")])
         for p in self.participants:
             if dt > p.critical_dt:
                 err = StabilityError(p.name, dt, p.critical_dt)
                 raise ConfigError([Problem("dt_s", dt, f"{err}; or choose an implicit integrator "
                                                        "(integrator.method: wilson or newmark)")])
 
+    def initialize(self) -> None:
+        """Static equilibrium of track and source together, then every other participant."""
+        settle(self.track, self.source, self.exchanges)
+        self.scheme.initialize(0.0)
+
     def declare(self, rec: Recorder) -> None:
         """Create the datasets this simulation fills."""
         rec.channel("time_s", (), "s", "simulated time")
-        n = len(self.source.contact_rails)
+        n = len(self.contact_rails)
         rec.channel("load/x_m", (n,), "m", "position of each load / wheel contact along the track")
-        rec.write("load/rail", self.source.contact_rails, "-", "rail of each contact (0 left, 1 right)")
-        rec.write("load/offset_m", self.source.offsets_m, "m", "distance behind the leading load")
+        rec.write("load/rail", self.contact_rails, "-", "rail of each contact (0 left, 1 right)")
         rec.channel("load/wheel_load_N", (n,), "N", "vertical wheel-rail force, compression +")
+        if self.is_vehicle:
+            out = self.source.get_outputs()
+            for name, (units, desc) in VEHICLE_CHANNELS.items():
+                rec.channel(f"vehicle/{name}", np.shape(out[name]), units, desc)
+        else:
+            rec.write("load/offset_m", self.source.offsets_m, "m", "distance behind the leading load")
         for name, units, desc in self.probes.channels():
             rec.channel(f"observe/{name}", (len(self.probes.names),), units, desc)
         if self.probes.names:
@@ -96,10 +109,29 @@ class Simulation:
         """One row of every time-history channel."""
         out = self.source.get_outputs()
         row = {"time_s": self.track.t_s, "load/x_m": out["contact_x_m"], "load/wheel_load_N": out["wheel_load_N"]}
+        if self.is_vehicle:
+            row.update({f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS})
         row.update({f"observe/{k}": v for k, v in self.probes.sample().items()})
         if info is not None and self.scene.cfg.coupling.scheme == "implicit":
             row["coupling/iterations"], row["coupling/residual"] = info.iterations, info.residual
         return row
+
+    def measures(self, rec: Recorder) -> dict:
+        """Derived per-run measures of a vehicle run, written to ``measures/``; ``{}`` for moving loads."""
+        if not self.is_vehicle:
+            return {}
+        from .vehicle.measures import run_measures, summary_table
+
+        rec.flush()
+        f = rec.file
+        every = self.scene.cfg.outputs.record_every_steps
+        m = run_measures(f["load/wheel_load_N"][:], f["vehicle/lateral_force_N"][:],
+                         f["vehicle/carbody_acc_m_s2"][:], self.scene.cfg.dt_s * every,
+                         self.source.static_wheel_loads_N())
+        _write_measures(rec, m)
+        table = summary_table(m)
+        rec.set_attrs("measures", {"summary_table": table})
+        return {**m, "table": table}
 
     def snapshot(self) -> dict:
         V = self.track.integrators["vertical"]
@@ -133,7 +165,7 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
     status = "failed"
     try:
         sim.declare(rec)
-        sim.scheme.initialize(0.0)
+        sim.initialize()
         rec.record(sim.row(None))
         n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
         with Progress(n_steps, cfg.dt_s, enabled=progress) as bar:
@@ -145,9 +177,22 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
                     rec.record(sim.snapshot(), count=False)
                 bar.update()
         status = "complete"
+        measures = sim.measures(rec)
     finally:
         wall = time.perf_counter() - t_wall
         rec.set_attrs("/", {"wall_s": wall, "steps_done": sim.track.step})
         rec.close(status)
         sim.scheme.finalize()
-    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path))
+    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path), measures)
+
+
+MEASURE_UNITS = {"_N": "N", "_m": "m"}
+
+
+def _write_measures(rec: Recorder, m: dict, prefix: str = "measures") -> None:
+    for k, v in m.items():
+        if isinstance(v, dict):
+            _write_measures(rec, v, f"{prefix}/{k}")
+            continue
+        unit = next((u for suffix, u in MEASURE_UNITS.items() if k.endswith(suffix)), "-")
+        rec.write(f"{prefix}/{k}", v, unit)

@@ -3,8 +3,16 @@
 import numpy as np
 import pytest
 
-from cosim.vehicle.contact import (hertz_compression, hertz_ellipse, hertz_force, kalker_c,
-                                   kalker_coefficients, shen_hedrick_elkins)
+from cosim.vehicle.contact import (
+    hertz_compression,
+    hertz_ellipse,
+    hertz_force,
+    hertz_g_conical,
+    hertz_g_worn,
+    kalker_c,
+    kalker_coefficients,
+    shen_hedrick_elkins,
+)
 
 
 def test_hertz_force_and_liftoff():
@@ -59,3 +67,34 @@ def test_shen_hedrick_elkins():
     assert sat[-1] == pytest.approx(mu * n)
     # no contact, no creep force
     assert shen_hedrick_elkins(np.array([5.0]), np.array([1.0]), np.array([1.0]), np.array([0.0]), mu)[0][0] == 0
+
+
+def test_zhai_hertz_constants():
+    # reference wheel_rail_contact.hertz_G_*: values at R = 0.43 and 0.46 m, quoted to 4 digits
+    assert hertz_g_worn(0.43) == pytest.approx(4.253e-8, rel=5e-4)
+    assert hertz_g_worn(0.46) == pytest.approx(4.221e-8, rel=5e-4)
+    assert hertz_g_conical(0.43) == pytest.approx(5.182e-8, rel=5e-4)
+    assert hertz_g_conical(0.46) == pytest.approx(5.131e-8, rel=5e-4)
+
+
+def test_gravitational_stiffness_and_spin_creep_of_wheelset():
+    # conical model with a contact-angle slope kappa and no radius change (lambda = 0): the tangent
+    # lateral stiffness of a wheelset gains 2 N cos(d0) kappa from the tilted normal forces
+    # (gravitational stiffness) and loses 2 f23 kappa cos(d0) / r0 from the spin-creep lateral forces.
+    # Other terms (normal force change with cos(delta)) are < 0.1 %; 0.5 % tolerance.
+    from cosim.vehicle import dynamics as dyn
+    from cosim.vehicle import load_vehicle_file
+    from cosim.vehicle.model import VehicleModel
+
+    base = load_vehicle_file("crh380a").replace(conicity=0.0, flange_stiffness_N_m=0.0)
+    kyy = []
+    for kappa in (0.0, 2.0):
+        model = VehicleModel(base.replace(contact_angle_slope_rad_m=kappa), 80.0, saturation=False)
+        q = dyn.static_equilibrium(model)
+        kt, _ = dyn.linearise(model, q, eps_v=None)
+        _, c = model.forces(q, np.zeros(38), 0.0, dyn.ZERO_RAIL)
+        kyy.append(kt[18, 18])
+    n, d0, r0 = float(c["normal"][0]), base.contact_angle_rad, base.wheel_radius_m
+    f23 = model.kalker0[2]
+    expected = 2 * kappa * np.cos(d0) * (n - f23 / r0)
+    assert kyy[1] - kyy[0] == pytest.approx(expected, rel=5e-3)

@@ -79,5 +79,8 @@ def test_wheel_lift_off_when_dip_demands_it(speed_m_s, lifts):
     pmin = np.min(loads)
     if lifts:
         assert pmin == 0.0
+        # ... and lands again (P > 0 after the first lift-off), with an impact above the static load
+        first = int(np.nonzero(np.asarray(loads)[:, 0] == 0.0)[0][0])
+        assert np.max(np.asarray(loads)[first:, 0]) > P.static_wheel_load_N
     else:
         assert pmin > 0.2 * P.static_wheel_load_N

@@ -3,9 +3,16 @@
 import numpy as np
 import pytest
 
-from cosim.vehicle.measures import (derailment_coefficient, peak_statistics, run_measures, sperling_index,
-                                    sperling_weight, summary_table, wheel_load_reduction,
-                                    wheelset_lateral_force)
+from cosim.vehicle.measures import (
+    derailment_coefficient,
+    peak_statistics,
+    run_measures,
+    sperling_index,
+    sperling_weight,
+    summary_table,
+    wheel_load_reduction,
+    wheelset_lateral_force,
+)
 
 
 @pytest.mark.parametrize("f_hz,direction", [(2.0, "vertical"), (10.0, "vertical"), (3.0, "lateral"),
@@ -39,6 +46,8 @@ def test_load_reduction_derailment_lateral_peaks():
     pk = peak_statistics(loads[:, 0], p0)
     assert pk["upper_count"] == 5 and pk["lower_count"] == 5
     assert pk["upper_max_N"] == pytest.approx(p0 + 20e3, rel=1e-4)
+    # a sampled sine's peaks all equal its amplitude (to the sampling error, 1e-4 relative)
+    np.testing.assert_allclose(pk["lower_quartiles_N"], p0 - 20e3, rtol=1e-4)
     acc = np.zeros((t.size, 3, 2))
     acc[:, :, 0] = 0.1 * np.sin(2 * np.pi * 3 * t)[:, None]
     m = run_measures(loads, lat, acc, t[1] - t[0], np.full(8, p0))

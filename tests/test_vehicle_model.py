@@ -40,14 +40,16 @@ def test_static_wheel_load_and_compression():
     # Hertz compression along the normal equals G N^(2/3) (N = normal force), to round-off
     model, q = veh.model, veh.q
     _, c = model.forces(q, veh.v, 0.0, dyn.ZERO_RAIL)
-    dz = -(q[18:].reshape(4, 5)[:, 1:2] + model.ry * q[18:].reshape(4, 5)[:, 2:3] - c["dr"])
+    w = q[18:].reshape(4, 5)
+    z_wheel = (w[:, 1:2] + np.array([1.0, -1.0]) * P.half_contact_distance_m * w[:, 2:3]).ravel()
+    dz = -(z_wheel - c["dr"])
     np.testing.assert_allclose(dz * np.cos(c["delta"]), hertz_compression(c["normal"], P.hertz_G_m_N23),
                                rtol=1e-12)
 
 
 def test_no_transient_from_static_start_on_deflected_rail():
     veh = VehicleParticipant(P, 300.0)
-    sag = -1e-3 - 2e-4 * np.arange(8) % 3  # a non-uniform static rail deflection, m
+    sag = -1e-3 - 2e-4 * (np.arange(8) % 3)  # a non-uniform static rail deflection, m
     veh.set_inputs({"rail_z_m": sag})
     veh.initialize()
     p0 = veh.get_outputs()["wheel_load_N"]
@@ -138,17 +140,42 @@ def test_outputs_shapes_and_save_restore():
     assert veh.get_outputs()["contact_x_m"][0] == pytest.approx(40.0 + 350 / 3.6 * 20e-4)
 
 
+def test_critical_dt_without_subcycling():
+    from cosim.errors import StabilityError
+
+    veh = VehicleParticipant(P, 350.0, subcycle=False)
+    veh.initialize()
+    h = veh.critical_dt
+    # Hertz wheelset modes near 200-250 Hz and creep damping set the limit: 1e-4 .. 1e-2 s
+    assert 1e-4 < h < 1e-2
+    veh.advance(0.9 * h)
+    with pytest.raises(StabilityError):
+        veh.advance(1.5 * h)
+    assert VehicleParticipant(P, 350.0).critical_dt == float("inf")
+
+
 def test_bad_input_collects_all_problems(tmp_path):
-    bad = {"speed_kmh": 0.0, "parameters": {"carbody_mass_kg": -1.0, "kpz_N_m": 0.0},
+    bad = {"x_lead0_m": "front", "parameters": {"carbody_mass_kg": -1.0, "kpz_N_m": 0.0},
            "irregularity": {"spectrum": "china", "wavelength_min_m": 1.0, "wavelength_max_m": 120.0}}
     problems = validate_vehicle_section(bad, track_length_m=20.0)
     keys = {p.key for p in problems}
-    assert {"vehicle.speed_kmh", "vehicle.parameters.carbody_mass_kg", "vehicle.parameters.kpz_N_m",
+    assert {"vehicle.x_lead0_m", "vehicle.parameters.carbody_mass_kg", "vehicle.parameters.kpz_N_m",
             "vehicle.irregularity.wavelength_min_m/max_m", "vehicle.parameters.vehicle_length_m"} <= keys
     with pytest.raises(ConfigError) as exc:
         build_vehicle({"parameters_file": str(tmp_path / "none.yaml"),
-                       "irregularity": {"spectrum": "martian"}})
+                       "irregularity": {"spectrum": "martian"}}, 300.0)
     keys = {p.key for p in exc.value.problems}
     assert keys == {"vehicle.parameters_file", "vehicle.irregularity.spectrum"}
-    veh = build_vehicle({"speed_kmh": 250.0, "irregularity": {"source": "none"}})
+    veh = build_vehicle({"irregularity": {"source": "none"}}, 250.0)
     assert veh.model.speed_m_s == pytest.approx(250 / 3.6) and veh.vehicle_length_m == 25.0
+
+
+@pytest.mark.parametrize("name", ["crh380a", "crh3_ice3"])
+def test_shipped_vehicle_files(name):
+    p = load_vehicle_file(name)
+    veh = VehicleParticipant(p, 350.0)
+    veh.initialize()
+    # every shipped set starts in equilibrium with weight / 8 per wheel (1e-8 relative) ...
+    np.testing.assert_allclose(veh.get_outputs()["wheel_load_N"], p.total_mass_kg * G / 8, rtol=1e-8)
+    # ... and is linearly stable at the paper's top speed of 350 km/h (no hunting in the default scenes)
+    assert dyn.max_growth_rate(lambda v: VehicleModel(p, v), 350 / 3.6) < 0.0

@@ -13,7 +13,7 @@ from .scene_schema import HISTORY_CHOICES
 def consistency_problems(r: dict) -> list[Problem]:
     """All cross-key problems of a resolved scene."""
     out: list[Problem] = []
-    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load):
+    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle):
         try:
             out += check(r)
         except (TypeError, KeyError, AttributeError):
@@ -83,4 +83,40 @@ def _dt_vs_duration(r):
 def _needs_load(r):
     if not r.get("loads") and not r.get("vehicle"):
         return [Problem("loads", None, "a scene needs moving loads (loads:) or a vehicle (vehicle:)")]
+    if r.get("loads") and r.get("vehicle"):
+        return [Problem("loads", "loads and vehicle", "give either moving loads or a vehicle, not both")]
     return []
+
+
+def _vehicle(r):
+    v = r.get("vehicle")
+    if not v:
+        return []
+    from ..vehicle.schema import validate_vehicle_section
+
+    lo, hi = _rail_extent(r)
+    out = validate_vehicle_section(v, track_length_m=hi - lo, check_keys=False)
+    x0 = v["x_lead0_m"]
+    length = _vehicle_axle_span(v)
+    if x0 is not None and length is not None and not (lo <= x0 - length and x0 <= hi):
+        out.append(Problem("vehicle.x_lead0_m", x0, f"all wheelsets must start on the rails ({lo:g} to {hi:g} m); "
+                                                    f"the last one is {length:g} m behind the first"))
+    if x0 is not None:
+        end = x0 + (r["run_length_m"] if r["duration_s"] is None else r["duration_s"] * r["speed_kmh"] / 3.6)
+        if end > hi:
+            out.append(Problem("run_length_m" if r["duration_s"] is None else "duration_s",
+                               r["run_length_m"] if r["duration_s"] is None else r["duration_s"],
+                               f"the leading wheelset would run off the rails (reaches {end:.2f} m, rails end at "
+                               f"{hi:g} m)"))
+    return out
+
+
+def _vehicle_axle_span(v):
+    from ..vehicle.params import load_vehicle_file
+
+    try:
+        p = load_vehicle_file(str(v["parameters_file"]),
+                              {k: x for k, x in (v.get("parameters") or {}).items() if x is not None} or None)
+    except Exception:  # noqa: BLE001 - a bad file is reported by validate_vehicle_section
+        return None
+    return 2 * (p.half_bogie_distance_m + p.half_wheelbase_m)

@@ -50,6 +50,9 @@ class Irregularity:
         self.values_m = v
         self._spline = CubicSpline(x, v, axis=0)
         self._dspline = self._spline.derivative()
+        self._dx = float(x[1] - x[0])
+        self._uniform = bool(np.ptp(np.diff(x)) <= 1e-9 * self._dx)
+        self._coef = self._spline.c  # (4, n - 1, 4): cubic coefficients per interval
 
     # ------------------------------------------------------------ builders
     @classmethod
@@ -167,13 +170,29 @@ class Irregularity:
 
         Returns ``(z, y, dzdx, dydx)``, each of shape (n_ws, 2) (left, right).
         """
-        z, y = self.rails_at(x_m)
-        dz, dy = self.rails_at(x_m, derivative=True)
-        return z, y, dz, dy
+        if not self._uniform:
+            z, y = self.rails_at(x_m)
+            dz, dy = self.rails_at(x_m, derivative=True)
+            return z, y, dz, dy
+        x = np.asarray(x_m, dtype=float)
+        i = np.clip(((x - self.x_m[0]) / self._dx).astype(int), 0, self.x_m.size - 2)
+        t = (x - self.x_m[i])[:, None]
+        c = self._coef[:, i, :]
+        val = ((c[0] * t + c[1]) * t + c[2]) * t + c[3]
+        der = (3 * c[0] * t + 2 * c[1]) * t + c[2]
+        if x.min() < self.x_m[0] or x.max() > self.x_m[-1]:
+            inside = ((x >= self.x_m[0]) & (x <= self.x_m[-1]))[:, None]
+            val, der = val * inside, der * inside
+        zy, dzy = val @ _SPLIT, der @ _SPLIT
+        return zy[:, :2], zy[:, 2:], dzy[:, :2], dzy[:, 2:]
+
+
+_HALF_SIDE = np.array([0.5, -0.5])
+#: components (vertical, alignment, crosslevel, gauge) -> (z_left, z_right, y_left, y_right)
+_SPLIT = np.array([[1.0, 1.0, 0, 0], [0, 0, 1.0, 1.0], [0.5, -0.5, 0, 0], [0, 0, 0.5, -0.5]])
 
 
 def _split(c: np.ndarray):
-    v, a, cl, g = c[..., 0], c[..., 1], c[..., 2], c[..., 3]
-    z = np.stack([v + 0.5 * cl, v - 0.5 * cl], axis=-1)
-    y = np.stack([a + 0.5 * g, a - 0.5 * g], axis=-1)
+    z = c[..., 0:1] + c[..., 2:3] * _HALF_SIDE
+    y = c[..., 1:2] + c[..., 3:4] * _HALF_SIDE
     return z, y

@@ -42,7 +42,7 @@ def dof_labels() -> list[str]:
 
 def body_positions(p: VehicleParams) -> dict[str, np.ndarray]:
     """Centre of gravity of each body (x from the car centre, z above top of rail), m."""
-    lc, lt = p.half_bogie_distance_m, p.half_wheelbase_m
+    lc = p.half_bogie_distance_m
     pos = {"carbody": np.array([0.0, 0.0, p.carbody_cg_height_m])}
     for b, xb in enumerate((lc, -lc)):
         pos[f"bogie{b}"] = np.array([xb, 0.0, p.bogie_cg_height_m])

@@ -51,6 +51,16 @@ _T2 = {
 }
 
 
+def hertz_g_worn(radius_m: float) -> float:
+    """Zhai's Hertz constant for a worn-type (LM/LMA) tread, ``G = 3.86e-8 R^-0.115``, m/N^(2/3)."""
+    return 3.86e-8 * radius_m**-0.115
+
+
+def hertz_g_conical(radius_m: float) -> float:
+    """Zhai's Hertz constant for a conical tread, ``G = 4.57e-8 R^-0.149``, m/N^(2/3)."""
+    return 4.57e-8 * radius_m**-0.149
+
+
 def hertz_force(compression_m, g_m_n23: float) -> np.ndarray:
     """Hertz normal force ``P = (delta / G)^1.5`` for ``delta > 0``, else 0 (lift-off), N."""
     d = np.maximum(np.asarray(compression_m, float), 0.0)
@@ -83,8 +93,10 @@ def kalker_c(a_m: float, b_m: float, poisson: float) -> dict[str, float]:
     for name in ("C11", "C22", "C23", "C33"):
         if a_m <= b_m:
             g, tab, grid = a_m / b_m, np.asarray(_T1[name]), _G1
-        else:
-            g, tab, grid = b_m / a_m, np.asarray(_T2[name])[:, ::-1], _G2[::-1]
+        else:  # b < a: table 2 reversed, closed at g = 1 by table 1's circle column
+            g = b_m / a_m
+            tab = np.column_stack([np.asarray(_T2[name])[:, ::-1], np.asarray(_T1[name])[:, -1]])
+            grid = np.append(_G2[::-1], 1.0)
         if g < 0.1:
             raise ValueError(f"ellipse ratio {g:.3g} < 0.1 is outside Kalker's table")
         col = np.array([np.interp(g, grid, row) for row in tab])
@@ -108,11 +120,8 @@ def shen_hedrick_elkins(fx, fy, mz, normal_n, mu: float):
     ``mu N (x - x^2/3 + x^3/27)`` for ``x <= 3`` and ``mu N`` above; all three
     components are scaled by the same factor.  Returns ``(fx, fy, mz)``.
     """
-    f = np.hypot(fx, fy)
-    mun = mu * np.maximum(normal_n, 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = np.where(mun > 0, f / mun, np.inf)
-        xc = np.minimum(x, 3.0)
-        ratio = np.where(x > 0, (xc - xc**2 / 3 + xc**3 / 27) / x, 1.0)
-    ratio = np.where(mun > 0, ratio, 0.0)
+    f = np.sqrt(fx * fx + fy * fy)
+    x = f / np.maximum(mu * normal_n, 1e-30)
+    # (x - x^2/3 + x^3/27) / x for x < 3, (mu N) / F = 1 / x above; N = 0 gives x huge -> 0
+    ratio = np.where(x < 3.0, 1.0 - x / 3.0 + x * x / 27.0, 1.0 / np.maximum(x, 3.0)) * (normal_n > 0)
     return fx * ratio, fy * ratio, mz * ratio

@@ -167,3 +167,29 @@ def natural_modes(mass, k):
     w2, phi = np.linalg.eigh(minv_sqrt[:, None] * k * minv_sqrt[None, :])
     freqs = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
     return freqs, minv_sqrt[:, None] * phi
+
+
+def max_growth_rate(model_factory, speed_m_s: float) -> float:
+    """Largest real part (1/s) of the linearised system's eigenvalues at ``speed_m_s``."""
+    model = model_factory(speed_m_s)
+    q = static_equilibrium(model)
+    kt, ct = linearise(model, q)
+    lam = eigen(model.mass, kt, ct)[0]
+    lam = lam[np.abs(lam) > 1e-6]  # drop the neutral spin-angle modes
+    return float(np.max(lam.real))
+
+
+def hunting_critical_speed(model_factory, v_lo_m_s: float = 10.0, v_hi_m_s: float = 250.0,
+                           tol_m_s: float = 0.5) -> float:
+    """Linear critical speed (m/s): lowest speed where an eigenvalue crosses into Re > 0 (bisection).
+
+    ``model_factory(speed_m_s)`` returns a :class:`VehicleModel`.  Returns ``inf``
+    if the system is stable at ``v_hi_m_s``.
+    """
+    if max_growth_rate(model_factory, v_hi_m_s) <= 0:
+        return float("inf")
+    lo, hi = v_lo_m_s, v_hi_m_s
+    while hi - lo > tol_m_s:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if max_growth_rate(model_factory, mid) <= 0 else (lo, mid)
+    return 0.5 * (lo + hi)

@@ -29,6 +29,7 @@ from .geometry import ConicalGeometry
 from .params import GRAVITY_M_S2, VehicleParams
 
 SIDE = np.array([1.0, -1.0])
+CHUNK = 1024  #: time steps of irregularity evaluated at once on a declared time grid
 
 
 class VehicleModel:
@@ -73,6 +74,11 @@ class VehicleModel:
         self.kalker0 = kalker_coefficients(self.n0, a, b, g_shear, p.kalker_poisson_ratio)
         self.x_offsets_m = asm.wheelset_x_m(p) - asm.wheelset_x_m(p)[0]
         self.ws_idx = np.array(asm.WHEELSETS)
+        self.ry8 = np.tile(self.ry, 4)
+        self._hertz_c = p.hertz_G_m_N23 ** -1.5
+        self._build_maps()
+        self._grid = None
+        self._chunk = None
         self.rail_scale = 1.0  #: factor on rail position + irregularity (continuation in statics)
 
     # ------------------------------------------------------------- statics
@@ -110,48 +116,96 @@ class VehicleModel:
         yr = rail["rail_y_m"].reshape(4, 2)
         vyr = rail["rail_vy_m_s"].reshape(4, 2)
         if self.irregularity is not None:
-            zi, yi, _, dyi = self.irregularity.rails_at_wheels(self.contact_x_m(t_s))
+            zi, yi, dyi = self._irregularity_at(t_s)
             zr, yr, vyr = zr + zi, yr + yi, vyr + self.speed_m_s * dyi
         if self.rail_scale != 1.0:
             zr, yr = zr * self.rail_scale, yr * self.rail_scale
         return zr, yr, vyr
 
-    # --------------------------------------------------------------- forces
-    def forces(self, q: np.ndarray, v: np.ndarray, t_s: float, rail: dict):
-        """Generalised forces (38,) and a dict of per-wheel contact quantities."""
-        p = self.p
-        gen = self.f_static - self.K @ q - self.C @ v
-        zr, yr, vyr = self.rail_state(t_s, rail)
-        c = self.contact(q[18:].reshape(4, 5), v[18:].reshape(4, 5), zr, yr, vyr)
-        fx, fy, fz, mz = c["fx"], c["fy"], c["fz"], c["mz"]
-        r = p.wheel_radius_m + c["dr"]
-        ws = np.stack([fy.sum(1), fz.sum(1), (self.ry * fz + r * fy).sum(1), (-r * fx).sum(1),
-                       (-self.ry * fx + mz).sum(1)], axis=1)
-        gen[18:] += ws.ravel()
-        return gen, c
+    def set_time_grid(self, h_s: float, t0_s: float) -> None:
+        """Declare that forces will be asked at ``t0_s + k h_s``: irregularity values are then
+        evaluated in vectorised chunks of :data:`CHUNK` steps (same values, less overhead)."""
+        if self._grid is None or self._grid[0] != h_s:
+            self._grid = (float(h_s), float(t0_s))
+            self._chunk = None
 
-    def contact(self, w, wd, zr, yr, vyr) -> dict:
-        """Contact forces on the wheels (global axes) from wheelset states ``w``, ``wd`` (4, 5)."""
-        p, vel, s = self.p, self.speed_m_s, SIDE
-        y_rel = w[:, :1] - yr
+    def _irregularity_at(self, t_s: float):
+        irr = self.irregularity
+        if self._grid is not None:
+            h, t0 = self._grid
+            k = round((t_s - t0) / h)
+            if abs(t0 + k * h - t_s) <= 1e-6 * h:  # accumulated round-off of t_s is far below
+                if self._chunk is None or not 0 <= k - self._chunk[0] < CHUNK:
+                    x = self.contact_x_m(t0 + h * np.arange(k, k + CHUNK)[:, None])
+                    z, y, _, dy = irr.rails_at_wheels(x.ravel())
+                    self._chunk = (k, z.reshape(CHUNK, 4, 2), y.reshape(CHUNK, 4, 2), dy.reshape(CHUNK, 4, 2))
+                i = k - self._chunk[0]
+                return self._chunk[1][i], self._chunk[2][i], self._chunk[3][i]
+        zi, yi, _, dyi = irr.rails_at_wheels(self.contact_x_m(t_s))
+        return zi, yi, dyi
+
+    # --------------------------------------------------------------- forces
+    def _build_maps(self) -> None:
+        """Constant maps: wheel kinematics from (q, v) and generalised forces from wheel forces."""
+        n, ws = asm.N_DOF, self.ws_idx
+        side = np.tile(SIDE, 4)
+        j = np.repeat(np.arange(4), 2)
+        a = self.p.half_contact_distance_m
+        lq = np.zeros((24, n))
+        lq[np.arange(8), ws[j]] = 1.0                 # y_w
+        lq[8 + np.arange(8), ws[j] + 1] = 1.0         # z_w ...
+        lq[8 + np.arange(8), ws[j] + 2] = side * a    # ... + s a phi_w
+        lq[16 + np.arange(8), ws[j] + 4] = 1.0        # psi_w
+        lv = np.zeros((32, n))
+        for blk, d in enumerate((0, 2, 3, 4)):        # y', phi', beta', psi'
+            lv[8 * blk + np.arange(8), ws[j] + d] = 1.0
+        b = np.zeros((n, 48))
+        k = np.arange(8)
+        ry = side * a
+        b[ws[j], k] = 0.0
+        b[ws[j] + 4, k] = -ry                          # fx -> yaw
+        b[ws[j], 8 + k] = 1.0                          # fy -> y
+        b[ws[j] + 1, 16 + k] = 1.0                     # fz -> z
+        b[ws[j] + 2, 16 + k] = ry                      # fz -> roll
+        b[ws[j] + 4, 24 + k] = 1.0                     # mz -> yaw
+        b[ws[j] + 3, 32 + k] = -1.0                    # r fx -> spin
+        b[ws[j] + 2, 40 + k] = 1.0                     # r fy -> roll
+        self._lq, self._lv, self._b, self._side = lq, lv, b, side
+
+    def forces(self, q: np.ndarray, v: np.ndarray, t_s: float, rail: dict):
+        """Generalised forces (38,) and a dict of per-wheel contact quantities (each (8,))."""
+        zr, yr, vyr = self.rail_state(t_s, rail)
+        c = self.contact(self._lq @ q, self._lv @ v, zr.ravel(), yr.ravel(), vyr.ravel())
+        f = np.concatenate([c["fx"], c["fy"], c["fz"], c["mz"], c["r"] * c["fx"], c["r"] * c["fy"]])
+        return self.f_static - self.K @ q - self.C @ v + self._b @ f, c
+
+    def contact(self, kin_q, kin_v, zr, yr, vyr) -> dict:
+        """Contact forces on the 8 wheels (global axes) from the wheel kinematics.
+
+        ``kin_q`` = (y_w, z_w + s a phi_w, psi_w) and ``kin_v`` = (y_w', phi_w', beta_w',
+        psi_w') per wheel, stacked (24,) and (32,); rail arrays (8,).
+        """
+        p, vel, s = self.p, self.speed_m_s, self._side
+        y_rel = kin_q[:8] - yr
         dr, delta, flange = self.geometry.evaluate(s * y_rel)
         cd, sd = np.cos(delta), np.sin(delta)
         r = p.wheel_radius_m + dr
-        dz = zr - (w[:, 1:2] + self.ry * w[:, 2:3] - dr)
-        comp = np.maximum(dz * cd, 0.0)
-        nrm = (comp / p.hertz_G_m_N23) ** 1.5
-        xi_x = (vel * (1 - r / p.wheel_radius_m) - self.ry * wd[:, 4:5] - r * wd[:, 3:4]) / vel
-        xi_y = (wd[:, :1] + r * wd[:, 2:3] - vel * w[:, 4:5] - vyr) * cd / vel
-        xi_sp = (wd[:, 4:5] * cd - s * (vel / p.wheel_radius_m) * sd) / vel
+        comp = np.maximum((zr - kin_q[8:16] + dr) * cd, 0.0)
+        nrm = comp * np.sqrt(comp) * self._hertz_c
+        yd, phid, betad, psid = kin_v[:8], kin_v[8:16], kin_v[16:24], kin_v[24:]
+        xi_x = -dr / p.wheel_radius_m - (self.ry8 * psid + r * betad) / vel
+        xi_y = ((yd + r * phid - vyr) / vel - kin_q[16:]) * cd
+        xi_sp = psid * cd / vel - s * sd / p.wheel_radius_m
         ratio = nrm / self.n0
         r23 = np.cbrt(ratio) ** 2
         f11, f22, f23, f33 = self.kalker0
         f1 = -f11 * r23 * xi_x
-        f2 = -f22 * r23 * xi_y - f23 * ratio * xi_sp
-        mz = f23 * ratio * xi_y - f33 * ratio * r23 * xi_sp
+        f23r = f23 * ratio
+        f2 = -f22 * r23 * xi_y - f23r * xi_sp
+        mz = f23r * xi_y - f33 * ratio * r23 * xi_sp
         if self.saturation:
             f1, f2, mz = shen_hedrick_elkins(f1, f2, mz, nrm, p.friction_coefficient)
-        fy = -s * nrm * sd + f2 * cd + s * flange
+        fy = s * (flange - nrm * sd) + f2 * cd
         fz = nrm * cd + s * f2 * sd
-        return {"normal": nrm, "fx": f1, "fy": fy, "fz": fz, "mz": mz * cd, "f_lat": f2, "dr": dr,
+        return {"normal": nrm, "fx": f1, "fy": fy, "fz": fz, "mz": mz * cd, "f_lat": f2, "dr": dr, "r": r,
                 "delta": delta, "y_rel": y_rel}

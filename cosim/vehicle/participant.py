@@ -54,7 +54,8 @@ class VehicleParticipant(Participant):
     subcycle : bool
         If True (default) ``advance(dt)`` splits ``dt`` into sub-steps below the
         stability limit and :attr:`critical_dt` is ``inf``; if False,
-        :attr:`critical_dt` is the limit (0.8 x the linear limit).
+        :attr:`critical_dt` is that limit (0.5 x the linear limit: margin for the
+        load-dependent creep and contact stiffness).
     name : str
     """
 
@@ -77,11 +78,19 @@ class VehicleParticipant(Participant):
 
     # ------------------------------------------------------------ factory
     @classmethod
-    def from_config(cls, section: Mapping, irregularity=None, name: str = "vehicle") -> VehicleParticipant:
-        """Build from a validated scene ``vehicle`` section (see :mod:`cosim.vehicle.schema`)."""
-        from .schema import build_vehicle  # local import: schema imports this module's names
+    def from_config(cls, section: Mapping, speed_kmh: float, irregularity=None, name: str = "vehicle",
+                    track_length_m: float | None = None) -> VehicleParticipant:
+        """Build from a scene ``vehicle`` section (validated; see :mod:`cosim.vehicle.schema`).
 
-        return build_vehicle(section, irregularity=irregularity, name=name)
+        Raises
+        ------
+        cosim.errors.ConfigError
+            With every problem of the section (and a vehicle longer than ``track_length_m``).
+        """
+        from .schema import build_vehicle  # local import: schema imports this module
+
+        return build_vehicle(section, speed_kmh, irregularity=irregularity, name=name,
+                             track_length_m=track_length_m)
 
     # --------------------------------------------------------- properties
     @property
@@ -91,10 +100,10 @@ class VehicleParticipant(Participant):
 
     @property
     def stable_substep_dt_s(self) -> float:
-        """0.8 x the linear stability limit of the integrator (computed once at :meth:`initialize`)."""
+        """0.5 x the linear stability limit of the integrator (computed once at :meth:`initialize`)."""
         if self._h_limit is None:
             kt, ct = dyn.linearise(self.model, self.q, self.t_s, self._rail)
-            self._h_limit = 0.8 * dyn.critical_step(self.model.mass, kt, ct)
+            self._h_limit = 0.5 * dyn.critical_step(self.model.mass, kt, ct)
         return self._h_limit
 
     @property
@@ -135,6 +144,7 @@ class VehicleParticipant(Participant):
         n = max(1, int(np.ceil(dt_s / self.stable_substep_dt_s - 1e-9))) if self.subcycle else 1
         h = dt_s / n
         t = self.t_s
+        self.model.set_time_grid(h, t)
         for k in range(n):
             if k:
                 gen, _ = self.model.forces(self.q, self.v, t, self._rail)

@@ -1,0 +1,46 @@
+"""The vehicle against a simple elastic track that feeds the rail inputs (staggered coupling)."""
+
+import numpy as np
+
+from cosim.irregularity import Irregularity
+from cosim.vehicle import VehicleParticipant, load_vehicle_file
+
+P = load_vehicle_file("crh380a")
+K_N_M, C_N_S_M, M_KG = 5e7, 5e4, 300.0  # one rail mass on a spring/damper under each wheel
+
+
+def _run(veh, t_end_s, dt=1e-4, elastic=True):
+    z = np.full(8, -P.static_wheel_load_N / K_N_M) if elastic else np.zeros(8)
+    vz = np.zeros(8)
+    veh.set_inputs({"rail_z_m": z})
+    veh.initialize()
+    loads = []
+    for _ in range(int(round(t_end_s / dt))):
+        # both sides advance from the same time level (forces of the current vehicle and rail states)
+        out = veh.get_outputs()
+        loads.append(out["wheel_load_N"])
+        veh.advance(dt)
+        if elastic:  # semi-implicit Euler of the rail masses, then feed the vehicle
+            vz += dt * (out["contact_force_N"][:, 2] - K_N_M * z - C_N_S_M * vz) / M_KG
+            z = z + dt * vz
+            veh.set_inputs({"rail_z_m": z, "rail_vz_m_s": vz})
+    return np.array(loads)
+
+
+def test_static_start_on_elastic_track_has_no_transient():
+    loads = _run(VehicleParticipant(P, 300.0), 0.05)
+    # the rail masses start in equilibrium under P0 = weight / 8 and the vehicle on the deflected
+    # rails: nothing moves, so loads stay at P0 to 1e-6 relative
+    np.testing.assert_allclose(loads, P.static_wheel_load_N, rtol=1e-6)
+
+
+def test_elastic_track_softens_dynamic_loads():
+    irr = Irregularity.from_spectrum("german_low", 600.0, 1.0, 80.0, seed=5)
+    rigid = _run(VehicleParticipant(P, 300.0, irr, x_lead0_m=30.0), 0.3, elastic=False)
+    elastic = _run(VehicleParticipant(P, 300.0, irr, x_lead0_m=30.0), 0.3)
+    # the 50 MN/m support in series with the Hertz spring (1.4 GN/m) puts the wheel-on-track
+    # resonance at ~32 Hz, below the 1-3 m wavelengths' 28-83 Hz excitation, instead of the rigid
+    # track's ~194 Hz wheelset-on-Hertz mode; the dynamic load scatter drops (measured ratio ~0.7,
+    # bound 0.85)
+    assert np.std(elastic - P.static_wheel_load_N) < 0.85 * np.std(rigid - P.static_wheel_load_N)
+    assert np.all(np.isfinite(elastic)) and elastic.min() > 0.0
