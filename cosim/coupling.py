@@ -11,7 +11,9 @@ participant knows which scheme runs it (preCICE's separation).
     participants to the step's checkpoint and re-runs the step with the
     relaxed data ``x_new = x + mu (x_tilde - x)`` (Eq. 3 of the paper), with a
     constant ``mu`` or Aitken's dynamic relaxation, until ``max|x_tilde - x|``
-    is below the tolerance or the iteration limit is hit.
+    is below the tolerance or the iteration limit is hit. Other data that
+    flows backwards in the execution order is taken from the previous
+    iterate.
 """
 
 from __future__ import annotations
@@ -161,16 +163,22 @@ class ImplicitScheme(CouplingScheme):
             self.steps += 1
             return StepInfo(1, 0.0, True)
         saved = [p.save_state() for p in self.participants]
+        order = {p.name: i for i, p in enumerate(self.participants)}
+        backward = [e for e in self.exchanges if order[e.source] > order[e.target] and e not in self.iterated]
         parts = self._current()
         shapes = [a.shape for a in parts]
         x = np.concatenate([a.ravel() for a in parts])
         self.relaxation.start()
         residual = np.inf
+        latest: dict = {}
         for k in range(1, self.max_iterations + 1):
             if k > 1:
+                # data flowing backwards in the execution order comes from the previous iterate, not from the
+                # restored start of the step (otherwise the first participant never sees the others' update)
+                latest = {e: np.array(self.by_name[e.source].get_outputs()[e.output]) for e in backward}
                 for p, s in zip(self.participants, saved, strict=True):
                     p.restore_state(s)
-            self._sweep(dt_s, self._split(x, shapes))
+            self._sweep(dt_s, {**latest, **self._split(x, shapes)})
             r = np.concatenate([a.ravel() for a in self._current()]) - x
             residual = float(np.abs(r).max()) if r.size else 0.0
             if residual <= self.tolerance:
@@ -180,8 +188,10 @@ class ImplicitScheme(CouplingScheme):
         converged = residual <= self.tolerance
         if not converged:
             self.unconverged_steps += 1
-            warnings.warn(f"implicit coupling hit max_iterations={self.max_iterations} at step {self.steps} "
-                          f"(residual {residual:.3g})", RuntimeWarning, stacklevel=2)
+            if self.unconverged_steps == 1:  # once; the count is reported at the end of the run
+                warnings.warn(f"implicit coupling hit max_iterations={self.max_iterations} at step {self.steps} "
+                              f"(residual {residual:.3g}); further occurrences are counted, not shown",
+                              RuntimeWarning, stacklevel=2)
         return StepInfo(k, residual, converged)
 
     def _split(self, x, shapes) -> dict:

@@ -16,10 +16,10 @@ from .loads import MovingLoads
 RAIL_STATE = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 VERTICAL = ("rail_z_m", "rail_vz_m_s")
 
-#: Largest master step at which the staggered vehicle-track coupling stays stable, measured for the default
-#: CRH380A set on the default track (docs/vehicle.md): at 6e-5 s the perfect-track load scatter stays flat over
-#: 0.3 s, at 7e-5 s it grows fourfold, at 1e-4 s it diverges within 0.05 s.
-VEHICLE_TRACK_DT_MAX_S = 6.0e-5
+#: Largest master step for the staggered vehicle-track coupling, measured for the default CRH380A set on the
+#: default track (docs/vehicle.md). Perfect track: flat load scatter at 6e-5 s, growing at 7e-5 s, divergent
+#: at 1e-4 s. German low irregularity: wheel lift-off (numerical) at 5e-5 s, none at 3.5e-5 s.
+VEHICLE_TRACK_DT_MAX_S = 4.0e-5
 
 #: vehicle channels recorded per step: output name -> (units, description)
 VEHICLE_CHANNELS = {

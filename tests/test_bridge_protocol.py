@@ -12,7 +12,7 @@ import zmq
 
 from cosim.dem import protocol as proto
 from cosim.dem.client import DemClient
-from cosim.dem.transport import Server, check_bind, is_loopback, token_ok
+from cosim.dem.transport import Server, check_bind, ipc_address, is_loopback, token_ok
 from cosim.errors import ConfigError, DemWorkerError
 
 
@@ -87,6 +87,13 @@ def test_address_policy():
     assert "token" in str(exc.value)
     with pytest.raises(ConfigError):
         check_bind("udp://127.0.0.1:1", None)
+
+
+def test_ipc_address_in_run_dir_or_short_fallback(tmp_path):
+    assert ipc_address(tmp_path) == f"ipc://{tmp_path.resolve()}/dem.sock"
+    long_dir = tmp_path / ("x" * 120)
+    addr = ipc_address(long_dir)
+    assert addr.startswith("ipc://") and len(addr) < 107 and addr == ipc_address(long_dir)
 
 
 def _client(tmp_path, address, **kw):

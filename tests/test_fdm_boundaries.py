@@ -43,12 +43,12 @@ def test_lysmer_kuhlemeyer_reflection_small_and_decreasing(wave):
     ppws = np.array([10, 20, 40])
     r = np.array([reflected_fraction(p, wave) for p in ppws])
     # Issue: < 2 % of the energy reflected at 20 points per wavelength (measured
-    # 3e-5 for P, 3e-3 for S), and decreasing with refinement.
+    # 3e-5 for P, 6e-5 for S), and decreasing with refinement.
     assert r[1] < 0.02
     assert np.all(np.diff(r) < 0)
     order = np.polyfit(np.log(1.0 / ppws), np.log(r), 1)[0]
     # Reflection is a grid effect, so it must vanish at least like h^1.5 (fit
-    # gives ~4 for the semi-implicit normal dashpot, ~2 for the shear one).
+    # gives ~4 for both semi-implicit dashpots).
     assert order > 1.5, (order, r)
 
 
@@ -122,3 +122,46 @@ def test_save_restore_reproduces_the_run():
     s.advance(1e-3)
     np.testing.assert_array_equal(s.patch_mean_displacement("p"), ref[0])
     np.testing.assert_array_equal(s.cell_stress(), ref[1])
+
+
+def test_displacement_outputs_integrate_velocity():
+    # Free box in uniform translation (no stress, no force): every displacement
+    # output must be v t exactly (to round-off).
+    g = fdm.Grid((5, 4, 3), 0.1)
+    s = fdm.ElasticSolver(g, fdm.material_from_E_nu(g.shape, E, NU, RHO), track_displacement=True)
+    s.add_patch("top", "z+", [0.0, 0.0], [0.5, 0.4])
+    s.add_point("p", (0.22, 0.13, 0.05))
+    vel = np.array([0.3, -0.2, 0.1])
+    for a in range(3):
+        s.v[a][...] = vel[a]
+    s.advance(1e-3)
+    np.testing.assert_allclose(s.patch_mean_displacement("top"), vel * s.time_s, rtol=1e-12)
+    np.testing.assert_allclose(s.point_displacement("p"), vel * s.time_s, rtol=1e-12)
+    np.testing.assert_allclose(s.point_velocity("p"), vel, rtol=1e-12)
+    np.testing.assert_allclose(s.cell_displacement()[:, 2, 1, 0], vel * s.time_s, rtol=1e-12)
+    np.testing.assert_allclose(s.plane(2, 0.05)["displacement_m"][1], -0.2 * s.time_s, rtol=1e-12)
+    assert np.abs(s.point_stress((0.22, 0.13, 0.05))).max() == 0.0
+
+
+@pytest.mark.parametrize("kind", ["free", "absorbing"])
+@pytest.mark.parametrize("where", ["top", "bottom"])
+def test_tangential_boundary_spring_static_shear(kind, where):
+    # Quasi-1D column (v_z = 0 on the sides), base on tangential springs kt,
+    # shear traction tau on the top or on the base itself. Statics: the base
+    # surface slides tau/kt; a top load adds the shear strain tau/G over the
+    # height. Exact in the discrete scheme (1e-6 covers the damped transient).
+    h, n, kt, tau = 0.1, 10, 1e8, 1e4
+    g = fdm.Grid((2, n), h)
+    m = fdm.material_from_E_nu(g.shape, E, NU, RHO)
+    side = ("free", "fixed")
+    s = fdm.ElasticSolver(g, m, {"x-": side, "x+": side, "z-": fdm.FaceCondition(kind, kind, 0.0, kt)},
+                          alpha_damping_1_s=200.0)
+    s.add_patch("top", "z+", [0.0], [0.2])
+    s.add_patch("bot", "z-", [0.0], [0.2])
+    s.set_patch_traction("top" if where == "top" else "bot", [tau, 0.0])
+    s.advance(0.4)
+    G = E / (2 * (1 + NU))
+    shear = tau / G if where == "top" else 0.0
+    # patch tangential displacements are taken half a cell inside the face
+    assert s.patch_mean_displacement("bot")[0] == pytest.approx(tau / kt + shear * h / 2, rel=1e-6)
+    assert s.patch_mean_displacement("top")[0] == pytest.approx(tau / kt + shear * (n - 0.5) * h, rel=1e-6)

@@ -71,3 +71,32 @@ def test_total_reaction_balances_the_load(relaxed):
     s, g, h = relaxed
     plane = s.plane(1, -4.0 * B)
     assert np.sum(plane["stress_Pa"][1]) * h == pytest.approx(-P * B, rel=1e-3)
+
+
+def holl_corner_factor(lx, ly, z):
+    """Boussinesq influence factor under the corner of a uniformly loaded lx x ly rectangle."""
+    r1, r2, r3 = np.hypot(lx, z), np.hypot(ly, z), np.sqrt(lx**2 + ly**2 + z**2)
+    return (np.arctan(lx * ly / (z * r3)) + lx * ly * z / r3 * (1 / r1**2 + 1 / r2**2)) / (2 * np.pi)
+
+
+def test_3d_square_load_stress_under_centre():
+    # 3D quarter model (roller symmetry planes x=0, y=0) of a 2a x 2a square
+    # load, a = 4 cells, block 8a deep and wide with a fixed base, relaxed by
+    # mass damping. Boussinesq/Holl: sigma_z = -4 p I_corner(a, a, z). 5 %
+    # (issue) covers the finite block, which stiffens the response with depth
+    # (measured +0.3 %, +1.8 % at z = a, 2a; 8a is the cheapest block that stays
+    # well inside 5 % there).
+    a, size, p = 1.0, 8.0, 1e5
+    n = int(size * 4)
+    g = fdm.Grid((n, n, n), a / 4, origin_m=(0.0, 0.0, -size))
+    m = fdm.material_from_E_nu(g.shape, E, NU, RHO)
+    omega1 = 2 * np.pi * float(m.vs_m_s.max()) / (4 * size)
+    bc = {"x-": "roller", "y-": "roller", "x+": "roller", "y+": "roller", "z-": "fixed"}
+    s = fdm.ElasticSolver(g, m, bc, alpha_damping_1_s=2 * omega1)
+    s.add_patch("load", "z+", [0.0, 0.0], [a, a])
+    s.set_patch_traction("load", [0.0, 0.0, -p])
+    s.advance(2 * 2 * np.pi / omega1)
+    col, depth = s.cell_stress()[2][0, 0], -g.cell_centres(2)
+    for z in (0.5 * a, a, 2 * a):
+        j = int(np.argmin(abs(depth - z)))
+        assert col[j] == pytest.approx(-4 * p * holl_corner_factor(a, a, depth[j]), rel=0.05)

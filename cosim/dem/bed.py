@@ -65,6 +65,7 @@ def prepare_bed(lmp, bed: BedParams, cache_dir: Path, workdir: Path) -> dict:
     reload(lmp, bed, workdir, stage_file)
     center = _seat_sleeper(lmp, bed, workdir, dt)
     tmp = restart.with_suffix(f".tmp{os.getpid()}")
+    lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])  # coupled runs start at step 0
     lmp.command(f"write_restart {tmp}")
     meta = _meta(lmp, bed, center, time.perf_counter() - t0)
     meta_path.write_text(json.dumps(meta, indent=1))
@@ -154,7 +155,7 @@ def _compact(lmp, bed: BedParams, workdir: Path, dt: float) -> None:
 
 def _seat_sleeper(lmp, bed: BedParams, workdir: Path, dt: float) -> np.ndarray:
     """Lower the sleeper box onto the bed until it carries ``seating_force_N``; return its centre."""
-    xc = bed.length_m / 2.0 if bed.n_bays % 2 else (bed.n_bays // 2 + 0.5) * bed.sleeper_spacing_m
+    xc = bed.sleeper_x_m
     hw, hl = bed.sleeper_width_m / 2.0, bed.sleeper_length_m / 2.0
     zb = _top_z(lmp, (xc - hw - bed.max_radius_m, xc + hw + bed.max_radius_m), hl) + 1e-3
     center = np.array([xc, 0.0, zb + bed.sleeper_height_m / 2.0])

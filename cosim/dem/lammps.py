@@ -11,7 +11,7 @@ the log only, so :func:`last_error_line` reads them back from the log file.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
+import os
 import re
 from pathlib import Path
 
@@ -27,13 +27,15 @@ _dpp = ctypes.POINTER(_dp)
 
 
 def load_library(names: tuple[str, ...] = LIB_NAMES) -> ctypes.CDLL:
-    """Load ``libliggghts`` and declare the C prototypes.
+    """Load ``libliggghts`` (or ``$COSIM_LIGGGHTS_LIB``) and declare the C prototypes.
 
     Raises
     ------
     DemWorkerError
         If no LIGGGHTS library can be loaded; the message says how to install it.
     """
+    env = os.environ.get("COSIM_LIGGGHTS_LIB")
+    names = (env,) if env else names
     errors = []
     for name in names:
         try:
@@ -101,7 +103,7 @@ class Lammps:
     def version(self) -> str:
         """LIGGGHTS version string from the log header (read once the log is flushed)."""
         if self._version is None:
-            self.command("print ''")
+            self.command(f"log {self.log_path} append")  # re-opening flushes the header
             self._version = self._read_version()
         return self._version
 

@@ -17,7 +17,7 @@ SPECIAL_GRADE_SIEVES_M = (0.0224, 0.0315, 0.040, 0.050, 0.063)
 SPECIAL_GRADE_PASSING = (0.0, 0.13, 0.475, 0.845, 1.0)
 
 #: Version of the bed-preparation procedure; part of the cache key.
-BED_RECIPE_VERSION = 3
+BED_RECIPE_VERSION = 4
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,7 @@ class BedParams:
     sleeper_spacing_m: float = 0.6
     n_bays: int = 1
     lengthwise: str = "periodic"
-    solid_fraction: float = 0.58
+    solid_fraction: float = 0.52
     settle_friction: float = 0.05
     settle_time_s: float = 0.25
     compaction_stages: tuple[tuple[float, float], ...] = ((2.0e4, 0.04), (5.0e4, 0.04))
@@ -107,6 +107,11 @@ class BedParams:
         return self.n_bays * self.sleeper_spacing_m
 
     @property
+    def sleeper_x_m(self) -> float:
+        """x of the DEM sleeper: centre of bay ``n_bays // 2`` (the middle bay when odd)."""
+        return (self.n_bays // 2 + 0.5) * self.sleeper_spacing_m
+
+    @property
     def top_half_width_m(self) -> float:
         """Half-width of the bed top (sleeper end + shoulder)."""
         return self.sleeper_length_m / 2.0 + self.shoulder_width_m
@@ -140,8 +145,8 @@ class BedParams:
         m = self.material
         if len(self.sieves_m) != len(self.passing) or len(self.sieves_m) < 2:
             p.append(Problem("dem.bed.passing", self.passing, "same length as sieves_m, >= 2 entries"))
-        elif any(b < a for a, b in zip(self.passing, self.passing[1:])) or any(
-                b <= a for a, b in zip(self.sieves_m, self.sieves_m[1:])):
+        elif any(b < a for a, b in zip(self.passing, self.passing[1:], strict=False)) or any(
+                b <= a for a, b in zip(self.sieves_m, self.sieves_m[1:], strict=False)):
             p.append(Problem("dem.bed.sieves_m", self.sieves_m, "increasing sieves, non-decreasing passing"))
         for key in ("size_scale", "depth_m", "sleeper_length_m", "sleeper_width_m", "sleeper_height_m",
                     "sleeper_spacing_m", "settle_time_s", "impact_speed_m_s", "rayleigh_fraction"):
@@ -175,10 +180,14 @@ class BedParams:
             raise ConfigError(p)
 
 
+#: Templates that shape the prepared bed (their text is part of the cache key).
+PREP_TEMPLATES = ("box", "restart", "settings", "insert", "plate")
+
+
 def _template_digest() -> str:
     h = hashlib.sha256()
-    for f in sorted(template_dir().glob("*.in")):
-        h.update(f.read_bytes())
+    for name in PREP_TEMPLATES:
+        h.update((template_dir() / f"{name}.in").read_bytes())
     return h.hexdigest()[:16]
 
 
@@ -197,3 +206,13 @@ def bed_from_dict(d: dict) -> BedParams:
     if "compaction_stages" in d:
         d["compaction_stages"] = tuple(tuple(s) for s in d["compaction_stages"])
     return BedParams(material=mat, **d)
+
+
+def smoke_bed() -> BedParams:
+    """Coarse CI smoke bed: full cross-section, one bay, grading x1.6 (43-90 mm, ~4.2k spheres)."""
+    return BedParams(size_scale=1.6)
+
+
+def paper_bed() -> BedParams:
+    """Paper-like bed: special-grade 22.4-63 mm, one bay (~17k spheres)."""
+    return BedParams()

@@ -58,7 +58,7 @@ def decode(frames: list[bytes]) -> tuple[dict, dict[str, np.ndarray]]:
     if len(descr) != len(frames) - 1:
         raise ProtocolError(f"header lists {len(descr)} arrays but {len(frames) - 1} buffers came")
     out = {}
-    for d, buf in zip(descr, frames[1:]):
+    for d, buf in zip(descr, frames[1:], strict=False):
         if d.get("dtype") != DTYPE:
             raise ProtocolError(f"array {d.get('name')!r}: dtype {d.get('dtype')!r}, only {DTYPE}")
         shape = tuple(int(s) for s in d["shape"])

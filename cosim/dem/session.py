@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +39,7 @@ class CouplingSession:
         self.center0 = np.array(meta["sleeper_center_m"])
         self.n_groups, self.layer_m = int(n_groups), float(boundary_layer_m)
         self.n_sub = 0
+        self.run_wall_s = 0.0
         self.time_s = 0.0
         self.pre = True
         restart, _ = cache_paths(bed, Path(cache_dir))
@@ -59,6 +61,7 @@ class CouplingSession:
         if self.n_sub:
             self._define_average(self.n_sub)
         self.pre = True
+        self.t_acc = np.zeros(3)  # translation of the MV mover since its creation
 
     def _define_average(self, n: int) -> None:
         cols = " ".join(f"f_S[{i}]" for i in range(1, 7))
@@ -74,7 +77,7 @@ class CouplingSession:
                                  f"{step}, not a multiple of {n}: keep the exchange step constant")
             self.lmp.command("unfix avS")
         elif step % n:
-            self.lmp.command("reset_timestep 0")
+            raise ValueError(f"LIGGGHTS step {step} is not a multiple of {n} sub-steps")
         self._define_average(n)
         self.n_sub, self.pre = n, True
 
@@ -83,20 +86,34 @@ class CouplingSession:
         """Current (moved) sleeper reference point."""
         return self.lmp.extract_fix_vector("S", 9)[6:9]
 
-    def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray) -> dict:
-        """Run ``n`` DEM steps with the sleeper velocity/spin and boundary-group forces."""
+    def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
+             dt_s: float | None = None) -> dict:
+        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin and group forces."""
         lmp = self.lmp
+        if dt_s is not None and dt_s != lmp.extract_global_float("dt"):
+            if dt_s > self.bed.dt_limit_s() * (1 + 1e-12):
+                raise ValueError(f"DEM step {dt_s:.4g} s above the limit {self.bed.dt_limit_s():.4g} s")
+            lmp.command(f"timestep {dt_s:.17g}")
+            self.pre = True
         self._set_substeps(n)
-        c = self.reference_point()
-        v_cmd = np.asarray(velocity, float) + np.cross(omega, self.center0 - c)
-        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega)):
+        # The movers superpose displacements computed independently: rotate/variable turns the
+        # set-up configuration about o0 = seated centre, without the translation of MV. The
+        # centroid of that rotation-only configuration is c - t_acc; adding w x (o0 - (c - t_acc))
+        # to the translation makes the sleeper turn about its current centroid.
+        velocity = np.asarray(velocity, float)
+        c_rot = self.reference_point() - self.t_acc
+        v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=False):
             lmp.command(f"variable cmd_{name} equal {val:.17g}")
         x = lmp.atom_array("x", 3)
         g = grp.assign(x[:, 1], self.edges)
         bmask = grp.boundary_mask(x, 0.0, self.bed.length_m, self.layer_m)
         lmp.fix_atom_array("fext", 3)[:] = grp.per_atom_forces(g, bmask, np.asarray(group_force, float))
+        t0 = time.perf_counter()
         lmp.command(f"run {n} pre {'yes' if self.pre else 'no'} post no")
+        self.run_wall_s = time.perf_counter() - t0
         self.pre = False
+        self.t_acc = self.t_acc + v_cmd * n * lmp.extract_global_float("dt")
         self.time_s += n * lmp.extract_global_float("dt")
         mean = lmp.extract_fix_vector("avS", 6)
         return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6],
@@ -136,16 +153,25 @@ class CouplingSession:
         return pairs, walls
 
     def micro(self, snapshot: bool) -> tuple[dict, dict]:
-        """Microscopic measures (scalars) and arrays (histogram, optional snapshot)."""
+        """Microscopic measures (scalars) and arrays (histogram, optional snapshot).
+
+        Needs a completed step since the last set-up (the local computes segfault before).
+        Evaluating the contact computes touches the force array, so the next run re-does
+        the set-up (``pre yes``), which recomputes the forces from the state.
+        """
+        if self.pre:
+            raise ValueError("micro needs at least one DEM step after set-up or restore")
         lmp = self.lmp
         x, v = lmp.atom_array("x", 3).copy(), lmp.atom_array("v", 3).copy()
         pairs, walls = self.contacts()
+        self.pre = True
         sl = micro.sliding(pairs, self.bed.material.friction)
         res = {**micro.speed_stats(v), **micro.force_chains(pairs, walls),
                "sliding_fraction": sl["sliding_fraction"], "n_contacts": len(pairs),
                "coordination_number": micro.coordination(len(pairs), len(x)),
                "settlement_m": float(self.center0[2] - self.reference_point()[2]),
-               "sleeper_contact_force_N": walls[:, 9:12].sum(axis=0).tolist() if len(walls) else [0, 0, 0]}
+               "mesh_force_N": lmp.extract_fix_vector("S", 3).tolist(),
+               "sleeper_contact_force_N": (-walls[:, 9:12].sum(axis=0)).tolist() if len(walls) else [0, 0, 0]}
         arrays = {"sliding_hist": sl["sliding_hist"], "sliding_bins": sl["sliding_bins"]}
         if snapshot:
             arrays.update(positions_m=x, velocities_m_s=v, sleeper_contacts=walls)

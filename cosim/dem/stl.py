@@ -12,7 +12,7 @@ def _write(path: Path, name: str, tris: np.ndarray) -> Path:
     n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     lines = [f"solid {name}"]
-    for t, nn in zip(tris, n):
+    for t, nn in zip(tris, n, strict=False):
         lines.append(f"facet normal {nn[0]:.9e} {nn[1]:.9e} {nn[2]:.9e}\n outer loop")
         lines.extend(f"  vertex {v[0]:.9e} {v[1]:.9e} {v[2]:.9e}" for v in t)
         lines.append(" endloop\nendfacet")

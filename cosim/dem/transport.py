@@ -7,8 +7,11 @@ the server then rejects every request whose header does not carry that token.
 
 from __future__ import annotations
 
+import hashlib
 import hmac
 import ipaddress
+import os
+import tempfile
 from pathlib import Path
 
 import zmq
@@ -18,9 +21,16 @@ from ..errors import ConfigError, Problem
 LOOPBACK_NAMES = ("localhost",)
 
 
+IPC_PATH_MAX = 100  # Unix socket paths are limited to ~107 bytes
+
+
 def ipc_address(run_dir: str | Path) -> str:
-    """Default address: an ipc socket in the run folder."""
-    return f"ipc://{Path(run_dir).resolve() / 'dem.sock'}"
+    """Default address: ``ipc://<run dir>/dem.sock``, or a hashed ``/tmp`` path if that is too long."""
+    path = str(Path(run_dir).resolve() / "dem.sock")
+    if len(path.encode()) > IPC_PATH_MAX:
+        digest = hashlib.sha256(path.encode()).hexdigest()[:16]
+        path = str(Path(tempfile.gettempdir()) / f"cosim-dem-{digest}.sock")
+    return f"ipc://{path}"
 
 
 def is_loopback(address: str) -> bool:
@@ -74,8 +84,11 @@ class Server:
         self.address = address
         self.token = token
 
-    def recv(self) -> list[bytes]:
-        """Block until a request arrives."""
+    def recv(self, parent_pid: int | None = None, poll_s: float = 1.0) -> list[bytes] | None:
+        """Wait for a request; ``None`` once the process ``parent_pid`` is no longer our parent."""
+        while parent_pid is not None and not self.sock.poll(int(poll_s * 1000)):
+            if os.getppid() != parent_pid:
+                return None
         return self.sock.recv_multipart(copy=True)
 
     def send(self, frames: list[bytes]) -> None:

@@ -1,0 +1,230 @@
+"""``DemParticipant``: the master-side proxy of the LIGGGHTS ballast worker.
+
+The master integrates the sleeper (rigid or FDM) and sends its velocity and spin;
+the DEM sleeper mesh is kinematic (``move/mesh linear/variable`` + ``rotate/variable``).
+Boundary-group forces are totals per group, computed master-side by Eq. (4)
+(:func:`cosim.dem.boundary.eq4_group_force`); the worker spreads them over the
+group's boundary particles. The master process never loads LIGGGHTS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError, DemWorkerError, ParticipantError, Problem
+from ..participant import Participant
+from .bed import default_cache_dir
+from .client import DemClient
+from .params import BedParams
+
+
+@dataclass(frozen=True)
+class DemProxyParams:
+    """Everything the proxy needs; SI-named plain fields for the scene config.
+
+    ``boundary_layer_m`` defaults to the largest particle diameter.
+    ``micro_interval_steps`` > 0 records :meth:`DemParticipant.micro` every so many
+    master steps into ``micro_history`` (with snapshots if ``micro_snapshots``).
+    Only the last ``keep_checkpoints`` snapshots of :meth:`save_state` are restorable.
+    """
+
+    bed: BedParams = field(default_factory=BedParams)
+    run_dir: str = "run/dem"
+    cache_dir: str | None = None
+    n_groups: int = 17
+    boundary_layer_m: float | None = None
+    address: str | None = None
+    connect: str | None = None
+    token: str | None = None
+    log_path: str | None = None
+    timeout_s: float = 120.0
+    prepare_timeout_s: float = 3600.0
+    micro_interval_steps: int = 0
+    micro_snapshots: bool = False
+    vtk_dir: str | None = None
+    keep_checkpoints: int = 8
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` with every problem (bed included)."""
+        problems = []
+        try:
+            self.bed.validate()
+        except ConfigError as exc:
+            problems += exc.problems
+        if self.n_groups < 1:
+            problems.append(Problem("dem.n_groups", self.n_groups, "an integer >= 1"))
+        if self.timeout_s <= 0:
+            problems.append(Problem("dem.timeout_s", self.timeout_s, "a number > 0"))
+        if self.keep_checkpoints < 1:
+            problems.append(Problem("dem.keep_checkpoints", self.keep_checkpoints, ">= 1"))
+        if problems:
+            raise ConfigError(problems)
+
+
+class DemParticipant(Participant):
+    """LIGGGHTS ballast under one sleeper, behind the socket bridge.
+
+    Inputs: ``sleeper_velocity_m_s`` (3,), ``sleeper_omega_rad_s`` (3,),
+    ``boundary_force_N`` (n_groups, 3); optionally, as in the lumped ballast participant,
+    ``sleeper_displacement_m`` (3,) (from the seated centre) and ``sleeper_rotation_rad`` (3,)
+    (small-angle rotation vector) at the END of the step: when given, the mesh moves over the step
+    with the velocity/spin that reaches them exactly (no drift), and the velocity inputs are not
+    used for that step. (1, 3) inputs are accepted for every (3,) input. Outputs: ``reaction_force_N`` (3,) and
+    ``reaction_torque_Nm`` (3,) (ballast on sleeper, mean over the last step, torque
+    about the sleeper reference point), ``sleeper_position_m`` (3,) (moved reference
+    point = sleeper centroid), ``group_centroid_m``, ``group_velocity_m_s``,
+    ``group_acceleration_m_s2`` (n_groups, 3).
+    """
+
+    input_names = ("sleeper_velocity_m_s", "sleeper_omega_rad_s", "boundary_force_N",
+                   "sleeper_displacement_m", "sleeper_rotation_rad")
+    output_names = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m",
+                    "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2")
+
+    def __init__(self, name: str = "dem", params: DemProxyParams | None = None):
+        super().__init__(name)
+        self.params = params or DemProxyParams()
+        self.params.validate()
+        self.client: DemClient | None = None
+        self.handshake: dict = {}
+        self.bed_meta: dict = {}
+        self.micro_history: list[dict] = []
+        self._inputs = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
+                        "boundary_force_N": np.zeros((self.params.n_groups, 3))}
+        self._targets: dict[str, np.ndarray] = {}
+        self._rotation = np.zeros(3)
+        self._outputs: dict[str, np.ndarray] = {}
+        self._dem_time_s = 0.0
+        self._saves = 0
+        self.last_substeps = 0
+        self.last_run_wall_s = 0.0
+
+    # ------------------------------------------------------------ public API
+    @property
+    def dem_dt_s(self) -> float:
+        """Largest DEM step allowed by the bed (Rayleigh/Hertz limit or the given step)."""
+        return self.params.bed.dem_dt()
+
+    def initialize(self, t0_s: float = 0.0) -> None:  # noqa: D102 - see Participant
+        _unwrap(super().initialize, t0_s)
+
+    def advance(self, dt_s: float) -> None:  # noqa: D102 - see Participant
+        _unwrap(super().advance, dt_s)
+
+    def micro(self, snapshot: bool = False, vtk_path: str | None = None) -> dict[str, Any]:
+        """Microscopic measures now (speeds, sliding histogram, chains, coordination, settlement)."""
+        args = {"snapshot": snapshot, "vtk": vtk_path}
+        res, arrays = self._req("micro", args)
+        return {**res, **arrays, "t_s": self.t_s, "step": self.step}
+
+    # ------------------------------------------------------------ hooks
+    def _initialize(self) -> None:
+        p = self.params
+        run = Path(p.run_dir)
+        self.client = DemClient(run, address=p.address, connect=p.connect, token=p.token,
+                                log_path=p.log_path, timeout_s=p.timeout_s)
+        self.handshake, _ = self._req("hello", timeout_s=60.0)
+        cache = p.cache_dir or str(default_cache_dir())
+        self.bed_meta, _ = self._req("prepare", {"bed": asdict(p.bed), "cache_dir": cache},
+                                     timeout_s=p.prepare_timeout_s)
+        layer = p.boundary_layer_m if p.boundary_layer_m is not None else 2 * p.bed.max_radius_m
+        _, arrays = self._req("setup", {"n_groups": p.n_groups, "boundary_layer_m": layer})
+        self.handshake, _ = self._req("hello")
+        c = np.array(self.bed_meta["sleeper_center_m"])
+        self.group_mass_kg, self.group_count = arrays["group_mass_kg"], arrays["group_count"]
+        self._outputs = {"reaction_force_N": np.zeros(3), "reaction_torque_Nm": np.zeros(3),
+                         "sleeper_position_m": c, **{k: arrays[k] for k in self.output_names[3:]}}
+
+    def _set_inputs(self, inputs) -> None:
+        for k, v in inputs.items():
+            arr = np.asarray(v, dtype=float)
+            want = self._inputs[k].shape if k in self._inputs else (3,)
+            if arr.shape != want and arr.size == 3 and want == (3,):
+                arr = arr.reshape(3)
+            if arr.shape != want:
+                raise ValueError(f"{self.name}: input {k} has shape {arr.shape}, expected {want}")
+            if k in self._inputs:
+                self._inputs[k] = arr.copy()
+            else:
+                self._targets[k] = arr.copy()
+
+    def _kinematics(self, dt_s: float) -> dict[str, np.ndarray]:
+        """Velocity and spin over the step (reaching displacement/rotation targets if given)."""
+        send = dict(self._inputs)
+        if "sleeper_displacement_m" in self._targets:
+            c0 = np.asarray(self.bed_meta["sleeper_center_m"])
+            target = c0 + self._targets["sleeper_displacement_m"]
+            send["sleeper_velocity_m_s"] = (target - self._outputs["sleeper_position_m"]) / dt_s
+        if "sleeper_rotation_rad" in self._targets:
+            send["sleeper_omega_rad_s"] = (self._targets["sleeper_rotation_rad"] - self._rotation) / dt_s
+        return send
+
+    def _advance(self, dt_s: float) -> None:
+        n = max(1, math.ceil(dt_s / self.dem_dt_s * (1 - 1e-12)))
+        self.last_substeps = n
+        send = self._kinematics(dt_s)
+        res, arrays = self._req("step", {"n_steps": n, "dt_s": dt_s / n}, send)
+        self._rotation = self._rotation + send["sleeper_omega_rad_s"] * dt_s
+        self._targets = {}
+        self._dem_time_s = float(res["time_s"])
+        self.last_run_wall_s = float(res.get("run_wall_s", 0.0))
+        self._outputs = {k: arrays[k] for k in self.output_names}
+        self.group_mass_kg = arrays["group_mass_kg"].copy()
+        self.group_count = arrays["group_count"].copy()
+        k = self.params.micro_interval_steps
+        if k and (self.step + 1) % k == 0:
+            vtk = None
+            if self.params.vtk_dir:
+                Path(self.params.vtk_dir).mkdir(parents=True, exist_ok=True)
+                vtk = str(Path(self.params.vtk_dir).resolve() / f"ballast_{self.step + 1:06d}.vtk")
+            self.micro_history.append(self.micro(self.params.micro_snapshots, vtk))
+
+    def _get_outputs(self) -> dict[str, Any]:
+        return {k: v.copy() for k, v in self._outputs.items()}
+
+    def _save_state(self) -> Any:
+        slot = self._saves % self.params.keep_checkpoints
+        self._saves += 1
+        path = Path(self.params.run_dir).resolve() / "checkpoints" / f"dem_{slot}.restart"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._req("save", {"path": str(path)})
+        return {"path": str(path), "serial": self._saves, "dem_time_s": self._dem_time_s,
+                "rotation": self._rotation.copy(),
+                "outputs": self._get_outputs(), "inputs": {k: v.copy() for k, v in self._inputs.items()}}
+
+    def _restore_state(self, state: Any) -> None:
+        if self._saves - state["serial"] >= self.params.keep_checkpoints:
+            raise ParticipantError(self.name, self.step, self.t_s,
+                                   f"checkpoint {state['serial']} was overwritten (keep_checkpoints = "
+                                   f"{self.params.keep_checkpoints})")
+        self._req("restore", {"path": state["path"], "time_s": state["dem_time_s"]})
+        self._dem_time_s = state["dem_time_s"]
+        self._rotation = state["rotation"].copy()
+        self._targets = {}
+        self._outputs = {k: v.copy() for k, v in state["outputs"].items()}
+        self._inputs = {k: v.copy() for k, v in state["inputs"].items()}
+
+    def _finalize(self) -> None:
+        if self.client is not None:
+            self.client.close()
+
+    def _state_arrays(self) -> tuple[np.ndarray, ...]:
+        return tuple(self._outputs.values())
+
+    def _req(self, cmd: str, args=None, arrays=None, timeout_s=None):
+        return self.client.request(cmd, args, arrays, step=self.step, time_s=self.t_s, timeout_s=timeout_s)
+
+
+def _unwrap(fn, *args) -> None:
+    """Call a base-class method; re-raise a DemWorkerError that its guard wrapped."""
+    try:
+        fn(*args)
+    except ParticipantError as exc:
+        if isinstance(exc.__cause__, DemWorkerError):
+            raise exc.__cause__ from None
+        raise
