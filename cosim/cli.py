@@ -91,5 +91,13 @@ def schema(fmt):
     click.echo(render(fmt))
 
 
+def _attach_dem_worker() -> None:
+    from .dem.cli import dem_worker
+
+    main.add_command(dem_worker)
+
+
+_attach_dem_worker()
+
 if __name__ == "__main__":  # pragma: no cover
     main()

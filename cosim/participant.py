@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import NonFiniteError, ParticipantError, StabilityError
+from .errors import CosimError, NonFiniteError, ParticipantError, StabilityError
 
 CREATED, RUNNING, FAILED, FINISHED = "created", "running", "failed", "finished"
 
@@ -167,7 +167,7 @@ class Participant(ABC):
     def _guard(self, fn, *args):
         try:
             return fn(*args)
-        except (ParticipantError, StabilityError):
+        except CosimError:  # already says what failed (a DEM worker's death names its own step and time)
             self.status = FAILED
             raise
         except Exception as exc:  # noqa: BLE001 - re-raised with context

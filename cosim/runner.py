@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from .coupling import make_scheme
+from .dem_link import MicroRecorder, make_dem
 from .errors import ConfigError, Problem, StabilityError
 from .progress import Progress
 from .provenance import metadata
@@ -45,7 +47,7 @@ class Simulation:
     scene : Scene
     """
 
-    def __init__(self, scene):
+    def __init__(self, scene, run_dir=None):
         self.scene = scene
         cfg = scene.cfg
         src = make_source(scene)
@@ -54,9 +56,15 @@ class Simulation:
         self.track = TrackParticipant(cfg.track, scene.zone_of_sleeper("ballast"), src.contact_rails,
                                       cfg.dt_s, cfg.integrator, lateral=src.lateral)
         self.participants = [self.source, self.track]
-        self.exchanges = src.exchanges
-        self.scheme = make_scheme(cfg.coupling, self.participants, src.exchanges, iterated=src.iterated or [],
-                                  init_order=[])
+        self.exchanges = list(src.exchanges)
+        iterated = list(src.iterated or [])
+        self.dem, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
+        if self.dem is not None:
+            self.participants.append(self.dem)
+            self.exchanges += dem_ex
+            iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
+        self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
+                                  init_order=[p.name for p in self.participants[2:]])
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
 
@@ -158,7 +166,7 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
     created. If a step fails, everything recorded so far is flushed and the
     file's ``status`` attribute says ``failed``.
     """
-    sim = Simulation(scene)
+    sim = Simulation(scene, run_dir=Path(str(out_path) + ".dem"))
     cfg = scene.cfg
     rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
     t_wall = time.perf_counter()
@@ -167,6 +175,7 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
         sim.declare(rec)
         sim.initialize()
         rec.record(sim.row(None))
+        micro = MicroRecorder(sim.dem, rec) if sim.dem is not None else None
         n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
         with Progress(n_steps, cfg.dt_s, enabled=progress) as bar:
             for k in range(1, n_steps + 1):
@@ -175,6 +184,8 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
                     rec.record(sim.row(info))
                 if snap and k % snap == 0:
                     rec.record(sim.snapshot(), count=False)
+                if micro is not None:
+                    micro.update()
                 bar.update()
         status = "complete"
         measures = sim.measures(rec)

@@ -13,7 +13,7 @@ from .scene_schema import HISTORY_CHOICES
 def consistency_problems(r: dict) -> list[Problem]:
     """All cross-key problems of a resolved scene."""
     out: list[Problem] = []
-    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle):
+    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle, _dem):
         try:
             out += check(r)
         except (TypeError, KeyError, AttributeError):
@@ -120,3 +120,24 @@ def _vehicle_axle_span(v):
     except Exception:  # noqa: BLE001 - a bad file is reported by validate_vehicle_section
         return None
     return 2 * (p.half_bogie_distance_m + p.half_wheelbase_m)
+
+
+def _dem(r):
+    zones = r["track"]["zones"]
+    n_dem = sum(z["sleepers"] for z in zones if z["ballast"] == "dem")
+    out = []
+    if n_dem > 1:
+        out.append(Problem("track.zones", f"{n_dem} sleepers with ballast: dem",
+                           "at most one DEM-supported sleeper per scene in this build (a zone of 1 sleeper)"))
+    fdm_dem = [i for i, z in enumerate(zones) if z["ballast"] == "dem" and z["sleeper"] == "fdm"]
+    for i in fdm_dem:
+        out.append(Problem(f"track.zones[{i}].sleeper", "fdm", "rigid under ballast: dem in this build"))
+    if n_dem and r.get("dem"):
+        from ..dem.schema import bed_params
+        from ..errors import ConfigError
+
+        try:
+            bed_params(r["dem"], r["seed"]).validate()
+        except ConfigError as exc:
+            out += exc.problems
+    return out

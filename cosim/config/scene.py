@@ -91,10 +91,20 @@ def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>"
     problems = apply_overrides(raw, list(overrides)) if isinstance(raw, dict) else []
     resolved, found = resolve(raw, SCENE)
     problems += found
+    _fill_needed_sections(resolved)
     problems += consistency_problems(resolved)
     if problems:
         raise ConfigError(problems)
     return Scene(cfg=freeze(resolved, SCENE), resolved=resolved, source=source)
+
+
+def _fill_needed_sections(resolved: dict) -> None:
+    """A zone with ``ballast: dem`` needs the ``dem`` section: fill its defaults if it was left out."""
+    zones = resolved.get("track", {}).get("zones") or []
+    if resolved.get("dem") is None and any(z.get("ballast") == "dem" for z in zones):
+        from .scene_schema import DEM_SECTION
+
+        resolved["dem"], _ = resolve({}, DEM_SECTION, "dem")
 
 
 def load_scene(path: str | Path, overrides: list[str] = ()) -> Scene:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConfigError, DemWorkerError, ParticipantError, Problem
+from ..errors import ConfigError, ParticipantError, Problem
 from ..participant import Participant
 from .bed import default_cache_dir
 from .client import DemClient
@@ -84,7 +84,10 @@ class DemParticipant(Participant):
     input_names = ("sleeper_velocity_m_s", "sleeper_omega_rad_s", "boundary_force_N",
                    "sleeper_displacement_m", "sleeper_rotation_rad")
     output_names = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m",
-                    "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2")
+                    "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2",
+                    "reaction_change_N", "reaction_torque_change_Nm")
+    #: DEM steps at rest used to measure the seated reaction (the tare)
+    TARE_STEPS = 50
 
     def __init__(self, name: str = "dem", params: DemProxyParams | None = None):
         super().__init__(name)
@@ -97,6 +100,7 @@ class DemParticipant(Participant):
         self._inputs = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
                         "boundary_force_N": np.zeros((self.params.n_groups, 3))}
         self._targets: dict[str, np.ndarray] = {}
+        self.tare_force_N, self.tare_torque_Nm = np.zeros(3), np.zeros(3)
         self._rotation = np.zeros(3)
         self._outputs: dict[str, np.ndarray] = {}
         self._dem_time_s = 0.0
@@ -109,12 +113,6 @@ class DemParticipant(Participant):
     def dem_dt_s(self) -> float:
         """Largest DEM step allowed by the bed (Rayleigh/Hertz limit or the given step)."""
         return self.params.bed.dem_dt()
-
-    def initialize(self, t0_s: float = 0.0) -> None:  # noqa: D102 - see Participant
-        _unwrap(super().initialize, t0_s)
-
-    def advance(self, dt_s: float) -> None:  # noqa: D102 - see Participant
-        _unwrap(super().advance, dt_s)
 
     def micro(self, snapshot: bool = False, vtk_path: str | None = None) -> dict[str, Any]:
         """Microscopic measures now (speeds, sliding histogram, chains, coordination, settlement)."""
@@ -138,7 +136,25 @@ class DemParticipant(Participant):
         c = np.array(self.bed_meta["sleeper_center_m"])
         self.group_mass_kg, self.group_count = arrays["group_mass_kg"], arrays["group_count"]
         self._outputs = {"reaction_force_N": np.zeros(3), "reaction_torque_Nm": np.zeros(3),
-                         "sleeper_position_m": c, **{k: arrays[k] for k in self.output_names[3:]}}
+                         "sleeper_position_m": c, **{k: arrays[k] for k in self.output_names[3:6]}}
+        self.tare_force_N, self.tare_torque_Nm = self._tare()
+        self._outputs["reaction_force_N"] = self.tare_force_N.copy()
+        self._outputs["reaction_torque_Nm"] = self.tare_torque_Nm.copy()
+
+    def _tare(self) -> tuple[np.ndarray, np.ndarray]:
+        """Reaction of the seated bed on the sleeper at rest (mean over TARE_STEPS), then back to the seated state.
+
+        The track's displacements are relative to static equilibrium, so it receives the reaction's change from
+        this tare (``reaction_change_N``), not the seating preload.
+        """
+        path = Path(self.params.run_dir).resolve() / "checkpoints" / "tare.restart"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self._req("save", {"path": str(path)})
+        rest = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
+                "boundary_force_N": np.zeros((self.params.n_groups, 3))}
+        _, arrays = self._req("step", {"n_steps": self.TARE_STEPS, "dt_s": self.dem_dt_s}, rest)
+        self._req("restore", {"path": str(path), "time_s": self._dem_time_s})
+        return arrays["reaction_force_N"].copy(), arrays["reaction_torque_Nm"].copy()
 
     def _set_inputs(self, inputs) -> None:
         for k, v in inputs.items():
@@ -173,7 +189,7 @@ class DemParticipant(Participant):
         self._targets = {}
         self._dem_time_s = float(res["time_s"])
         self.last_run_wall_s = float(res.get("run_wall_s", 0.0))
-        self._outputs = {k: arrays[k] for k in self.output_names}
+        self._outputs = {k: arrays[k] for k in self.output_names[:6]}
         self.group_mass_kg = arrays["group_mass_kg"].copy()
         self.group_count = arrays["group_count"].copy()
         k = self.params.micro_interval_steps
@@ -185,7 +201,10 @@ class DemParticipant(Participant):
             self.micro_history.append(self.micro(self.params.micro_snapshots, vtk))
 
     def _get_outputs(self) -> dict[str, Any]:
-        return {k: v.copy() for k, v in self._outputs.items()}
+        out = {k: v.copy() for k, v in self._outputs.items()}
+        out["reaction_change_N"] = out["reaction_force_N"] - self.tare_force_N
+        out["reaction_torque_change_Nm"] = out["reaction_torque_Nm"] - self.tare_torque_Nm
+        return out
 
     def _save_state(self) -> Any:
         slot = self._saves % self.params.keep_checkpoints
@@ -218,13 +237,3 @@ class DemParticipant(Participant):
 
     def _req(self, cmd: str, args=None, arrays=None, timeout_s=None):
         return self.client.request(cmd, args, arrays, step=self.step, time_s=self.t_s, timeout_s=timeout_s)
-
-
-def _unwrap(fn, *args) -> None:
-    """Call a base-class method; re-raise a DemWorkerError that its guard wrapped."""
-    try:
-        fn(*args)
-    except ParticipantError as exc:
-        if isinstance(exc.__cause__, DemWorkerError):
-            raise exc.__cause__ from None
-        raise

@@ -168,8 +168,11 @@ def build_vertical(layout: Layout, track, ballast_kind: list[str]) -> Subsystem:
                    blocks, track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(2)])
 
 
-def build_lateral(layout: Layout, track) -> Subsystem:
-    """Assemble the lateral–torsional subsystem from the ``track`` config."""
+def build_lateral(layout: Layout, track, ballast_kind: list[str] | None = None) -> Subsystem:
+    """Assemble the lateral–torsional subsystem from the ``track`` config.
+
+    Sleepers with ``ballast: dem`` get no lateral ballast spring (the DEM reaction replaces it).
+    """
     start, seat, n = _number(layout, 6, np.ones(layout.n_sleepers, int))
     rail = np.stack([np.column_stack([start + 3 * r, start + 3 * r + 1, start + 3 * r + 2]) for r in range(2)])
     ys = seat
@@ -191,7 +194,8 @@ def build_lateral(layout: Layout, track) -> Subsystem:
         b.diagonal("K", ph, f.kz_N_m * rl.pad_half_width_m**2)
         b.diagonal("C", ph, f.cz_Ns_m * rl.pad_half_width_m**2)
     b.diagonal("M", ys, s.mass_kg)
-    b.diagonal("K", ys, s.lateral_k_N_m)
-    b.diagonal("C", ys, s.lateral_c_Ns_m)
+    lumped = np.array([k != "dem" for k in (ballast_kind or ["lumped"] * layout.n_sleepers)])
+    b.diagonal("K", ys[lumped], s.lateral_k_N_m)
+    b.diagonal("C", ys[lumped], s.lateral_c_Ns_m)
     return _finish("lateral", b, lumped, rail, sec_l.phi(layout.element_length_m), {"y": ys}, None,
                    track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(3)])

@@ -59,7 +59,7 @@ class TrackParticipant(Participant):
         self.contact_rails = np.asarray(contact_rails, dtype=int)
         self.dem_sleepers = np.flatnonzero(np.array(ballast_kind) == "dem")
         self.vertical = build_vertical(self.layout, track, list(ballast_kind))
-        self.lateral = build_lateral(self.layout, track) if lateral else None
+        self.lateral = build_lateral(self.layout, track, list(ballast_kind)) if lateral else None
         opts = {"theta": integrator.theta} if integrator.method == "wilson" else {}
         self.integrators = {}
         for sub in self.subsystems:

@@ -1,0 +1,75 @@
+"""The scene's ``dem`` section and the builder of the DEM proxy from it.
+
+Built only when a zone has ``ballast: dem``. Bed presets: ``smoke`` (grading
+x1.6, ~4.2k spheres, the CI scene) and ``paper`` (special grade 22.4-63 mm,
+~17k spheres); the keys below override single preset values.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from ..config.schema import Key, Section
+from .params import BedParams, paper_bed, smoke_bed
+from .proxy import DemProxyParams
+
+F = float
+POS = {"min": 0.0, "min_open": True}
+
+DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ballast: dem sleeper", keys=(
+    Key("bed", str, "smoke", choices=("smoke", "paper"), doc="bed preset"),
+    Key("size_scale", F, None, "-", nullable=True, **POS, doc="grading scale factor (preset: smoke 1.6, paper 1)"),
+    Key("n_bays", int, 1, "-", min=1, max=9, doc="sleeper bays of ballast along the track"),
+    Key("depth_m", F, 0.35, "m", **POS, doc="ballast depth under the sleeper"),
+    Key("density_kg_m3", F, 2600.0, "kg/m^3", **POS, doc="particle density"),
+    Key("youngs_modulus_Pa", F, 5.0e8, "Pa", **POS, doc="particle Young's modulus used (softened: recorded)"),
+    Key("poisson", F, 0.25, "-", min=-1.0, max=0.5, min_open=True, max_open=True, doc="particle Poisson ratio"),
+    Key("friction", F, 0.6, "-", min=0.0, doc="particle-particle friction coefficient"),
+    Key("restitution", F, 0.5, "-", min=0.0, max=1.0, min_open=True, doc="coefficient of restitution"),
+    Key("rolling_friction", F, 0.1, "-", min=0.0, doc="rolling resistance coefficient"),
+    Key("rolling_model", str, "epsd2", choices=("epsd2", "cdt"), doc="LIGGGHTS rolling resistance model"),
+    Key("n_groups", int, 17, "-", min=1, max=200, doc="equal-mass particle groups (paper: 17)"),
+    Key("transport", str, "ipc", choices=("ipc", "tcp"), doc="socket transport to the worker"),
+    Key("connect", str, None, nullable=True, doc="address of a worker started separately (connect mode)"),
+    Key("token", str, None, nullable=True, doc="per-run token (required for non-loopback addresses)"),
+    Key("timeout_s", F, 120.0, "s", **POS, doc="a worker silent for longer is reported as hung"),
+    Key("prepare_timeout_s", F, 3600.0, "s", **POS, doc="time allowed for preparing an uncached bed"),
+    Key("cache_dir", str, None, nullable=True, doc="prepared-bed cache (default ~/.cache/cosim/beds)"),
+    Key("micro_every_steps", int, 0, "-", min=0, doc="microscopic measures every N master steps (0 = off)"),
+    Key("micro_snapshots", bool, False, doc="with particle positions/velocities snapshots"),
+    Key("vtk", bool, False, doc="write VTK files of particles at each micro step"),
+    Key("ranks", int, 1, "-", min=1, max=1, doc="MPI ranks of the worker (only 1 in this build)"),
+))
+
+
+def bed_params(d: dict, seed: int) -> BedParams:
+    """The bed of a resolved ``dem`` section."""
+    bed = smoke_bed() if d["bed"] == "smoke" else paper_bed()
+    mat = replace(bed.material, density_kg_m3=d["density_kg_m3"], youngs_modulus_Pa=d["youngs_modulus_Pa"],
+                  poisson=d["poisson"], friction=d["friction"], restitution=d["restitution"],
+                  rolling_friction=d["rolling_friction"], rolling_model=d["rolling_model"])
+    over = {"n_bays": d["n_bays"], "depth_m": d["depth_m"], "seed": seed, "material": mat}
+    if d["size_scale"] is not None:
+        over["size_scale"] = d["size_scale"]
+    return replace(bed, **over)
+
+
+def proxy_params(d: dict, seed: int, run_dir: str | Path, sleeper_spacing_m: float) -> DemProxyParams:
+    """Proxy parameters of a resolved ``dem`` section; worker files go to ``run_dir``."""
+    run_dir = Path(run_dir)
+    bed = replace(bed_params(d, seed), sleeper_spacing_m=sleeper_spacing_m)
+    address = None if d["transport"] == "ipc" else f"tcp://127.0.0.1:{_free_port()}"
+    return DemProxyParams(bed=bed, run_dir=str(run_dir), cache_dir=d["cache_dir"], n_groups=d["n_groups"],
+                          address=address, connect=d["connect"], token=d["token"],
+                          log_path=str(run_dir / "liggghts.log"), timeout_s=d["timeout_s"],
+                          prepare_timeout_s=d["prepare_timeout_s"], micro_interval_steps=d["micro_every_steps"],
+                          micro_snapshots=d["micro_snapshots"], vtk_dir=str(run_dir / "vtk") if d["vtk"] else None)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
