@@ -109,6 +109,12 @@ class Simulation:
             rec.write("snapshots/x_m", self.track.layout.node_x_m, "m", "rail node positions")
             rec.channel("snapshots/time_s", (), "s", "time of each snapshot")
             rec.channel("snapshots/rail_z_m", (2, nn), "m", "vertical deflection of both rails (left, right)")
+        if self.dem is not None:
+            rec.channel("dem/reaction_change_N", (3,), "N", "ballast force on the DEM sleeper minus its seated "
+                                                            "value (mean over the step)")
+            rec.channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
+                                                                    "seated value")
+            rec.channel("dem/sleeper_displacement_m", (3,), "m", "DEM sleeper displacement from static equilibrium")
         if self.scene.cfg.coupling.scheme == "implicit":
             rec.channel("coupling/iterations", (), "-", "coupling iterations per step", dtype=np.int32)
             rec.channel("coupling/residual", (), "N", "final coupling residual per step")
@@ -120,8 +126,14 @@ class Simulation:
         if self.is_vehicle:
             row.update({f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS})
         row.update({f"observe/{k}": v for k, v in self.probes.sample().items()})
-        if info is not None and self.scene.cfg.coupling.scheme == "implicit":
-            row["coupling/iterations"], row["coupling/residual"] = info.iterations, info.residual
+        if self.dem is not None:
+            d = self.dem.get_outputs()
+            row["dem/reaction_change_N"] = d["reaction_change_N"]
+            row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
+            row["dem/sleeper_displacement_m"] = self.track.dem_sleeper_kinematics()["dem_sleeper_displacement_m"][0]
+        if self.scene.cfg.coupling.scheme == "implicit":
+            row["coupling/iterations"], row["coupling/residual"] = (0, 0.0) if info is None else (info.iterations,
+                                                                                               info.residual)
         return row
 
     def measures(self, rec: Recorder) -> dict:

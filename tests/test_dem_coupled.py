@@ -1,0 +1,155 @@
+"""The track coupled to real LIGGGHTS ballast under one sleeper (configs/smoke.yaml).
+
+Needs the Debian LIGGGHTS library; the smoke bed is prepared once (~2 min) and cached.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from types import SimpleNamespace
+
+import h5py
+import numpy as np
+import pytest
+
+from cosim.config.scene import load_scene
+from cosim.coupling import Exchange, ExplicitScheme
+from cosim.loads import MovingLoads
+from cosim.runner import run
+from cosim.support import LumpedBallastParticipant
+from cosim.track.participant import TrackParticipant
+from cosim.track.probes import TrackProbes
+
+pytestmark = pytest.mark.liggghts
+if not any(os.path.exists(p) for p in ("/usr/lib/x86_64-linux-gnu/libliggghts.so.3", "/usr/lib/libliggghts.so.3",
+                                       "/usr/lib/aarch64-linux-gnu/libliggghts.so.3")):
+    pytestmark = [pytestmark, pytest.mark.skip(reason="LIGGGHTS not installed (apt-get install -y liggghts)")]
+
+SMOKE = "configs/smoke.yaml"
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    out = tmp_path_factory.mktemp("smoke") / "smoke.h5"
+    summary = run(load_scene(SMOKE), out, progress=False)
+    return out, summary
+
+
+def test_smoke_scene_complete_with_micro_outputs(smoke):
+    out, summary = smoke
+    with h5py.File(out) as f:
+        assert f.attrs["status"] == "complete"
+        assert f["time_s"].shape[0] == summary.steps + 1 == 601
+        for k in ("micro/sliding_fraction", "micro/coordination_number", "micro/speed_max_over_mean",
+                  "micro/settlement_m", "micro/sliding_hist", "dem/reaction_change_N"):
+            assert k in f and "units" in f[k].attrs
+        # 6 micro records (every 100 steps); coordination of a dense sphere bed: 3.5-6
+        cn = f["micro/coordination_number"][:]
+        assert len(cn) == 6 and np.all((cn > 3.5) & (cn < 6))
+        # the wheel passes over the DEM sleeper: it moves down and the ballast pushes back harder
+        d = f["dem/sleeper_displacement_m"][:, 2]
+        F = f["dem/reaction_change_N"][:, 2]
+        i = np.argmin(d)
+        assert d[i] < -1e-4 and F[i] > 0
+
+
+def test_dem_vs_equivalent_lumped_support(smoke):
+    # The DEM bed's secant stiffness at the peak (reaction change / sleeper displacement) defines an equivalent
+    # linear support: the same track with that spring under the sleeper (a lumped participant in the DEM's
+    # place) must give the DEM sleeper's peak displacement within 25 % and the rail's within 10 %. Margins:
+    # the granular bed is nonlinear and hysteretic (a secant stiffness at the peak is stiffer on the way down,
+    # softer on the way up) and its damping is not the lumped one. The default lumped ballast (~100 MN/m per
+    # sleeper) is far off the softened DEM bed, which shows the comparison discriminates.
+    out, _ = smoke
+    with h5py.File(out) as f:
+        d = f["dem/sleeper_displacement_m"][:, 2]
+        F = f["dem/reaction_change_N"][:, 2]
+        rail = f["observe/rail_z_m"][:, 0]
+    i = np.argmin(d)
+    k_eq = F[i] / -d[i]
+    scene = load_scene(SMOKE)
+    lumped_d, lumped_rail = _lumped_equivalent(scene, k_eq)
+    assert abs(lumped_d.min() - d.min()) < 0.25 * abs(d.min())
+    assert abs(lumped_rail.min() - rail.min()) < 0.10 * abs(rail.min())
+    default_d, _ = _lumped_equivalent(scene, None)
+    assert abs(default_d.min()) < 0.5 * abs(d.min())
+
+
+def _lumped_equivalent(scene, k_eq):
+    cfg = scene.cfg
+    kinds = scene.zone_of_sleeper("ballast")
+    loads = MovingLoads(cfg.loads, scene.speed_m_s)
+    track = TrackParticipant(cfg.track, kinds, loads.contact_rails, cfg.dt_s, cfg.integrator)
+    if k_eq is None:
+        bal, sub = cfg.track.ballast, cfg.track.subgrade
+    else:  # two supports in series with a rigid subgrade: k_eq/2 per side, light blocks
+        bal = SimpleNamespace(kz_N_m=k_eq / 2, cz_Ns_m=cfg.track.ballast.cz_Ns_m * 0.0 + 2e3, block_mass_kg=1.0)
+        sub = SimpleNamespace(kz_N_m=1e12, cz_Ns_m=0.0)
+    support = LumpedBallastParticipant(bal, sub, cfg.track.sleeper, 1, cfg.dt_s, name="dem")
+    ex = [Exchange("loads", "contact_x_m", "track", "contact_x_m"),
+          Exchange("loads", "contact_force_N", "track", "contact_force_N")]
+    ex += [Exchange("track", f"dem_sleeper_{a}", "dem", f"sleeper_{a}")
+           for a in ("displacement_m", "velocity_m_s", "rotation_rad", "omega_rad_s")]
+    ex += [Exchange("dem", "reaction_force_N", "track", "dem_reaction_N"),
+           Exchange("dem", "reaction_torque_Nm", "track", "dem_reaction_torque_Nm")]
+    scheme = ExplicitScheme([loads, track, support], ex)
+    probes = TrackProbes(track, cfg.outputs.observe, ["rail_displacement"])
+    scheme.initialize()
+    d, rail = [], []
+    for _ in range(scene.n_steps):
+        scheme.step(cfg.dt_s)
+        d.append(track.dem_sleeper_kinematics()["dem_sleeper_displacement_m"][0, 2])
+        rail.append(probes.sample()["rail_z_m"][0])
+    return np.array(d), np.array(rail)
+
+
+def test_killed_worker_reported_and_results_kept(tmp_path):
+    # Kill the LIGGGHTS worker mid-run: the master exits 1 within seconds with a DEM worker error naming the step
+    # and time, and the rows recorded before are on disk (status 'failed').
+    out = tmp_path / "killed.h5"
+    cmd = [sys.executable, "-m", "cosim.cli", "run", SMOKE, "--out", str(out), "--quiet",
+           "--set", "duration_s=2.0", "--set", "outputs.flush_every_steps=20", "--set", "loads.start_x_m=0.5",
+           "--set", "speed_kmh=5"]
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    worker = None
+    deadline = time.time() + 240
+    while time.time() < deadline and worker is None:
+        time.sleep(0.5)
+        try:
+            with h5py.File(out, "r", locking=False) as f:
+                ready = f["time_s"].shape[0] >= 40
+        except (OSError, KeyError):
+            ready = False
+        if ready:
+            pids = subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{tmp_path.name}"], capture_output=True,
+                                  text=True).stdout.split()
+            worker = int(pids[0]) if pids else None
+    assert worker is not None, "worker not found"
+    os.kill(worker, signal.SIGKILL)
+    t_kill = time.time()
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 1
+    assert time.time() - t_kill < 30
+    assert "Traceback" not in err and "step" in err and "DEM" in err.upper()
+    with h5py.File(out, "r") as f:
+        assert f.attrs["status"] == "failed"
+        assert f["time_s"].shape[0] >= 40
+
+
+def test_implicit_residual_below_tolerance_aitken_faster(tmp_path):
+    # Implicit fixed-point coupling on the ballast reaction (Eq. 3), each iteration re-running the DEM from the
+    # step's checkpoint. With a 2 N tolerance every step must end below it (measured: max 1.99 N constant,
+    # 1.96 N Aitken), and Aitken must need fewer iterations on average (measured 3.3 vs 4.7).
+    means = {}
+    for relax in ("constant", "aitken"):
+        out = tmp_path / f"{relax}.h5"
+        scene = load_scene(SMOKE, ["coupling.scheme=implicit", f"coupling.relaxation={relax}", "duration_s=0.03",
+                                   "coupling.tolerance_N=2"])
+        run(scene, out, progress=False)
+        with h5py.File(out) as f:
+            it, res = f["coupling/iterations"][1:], f["coupling/residual"][1:]
+        assert res.max() <= 2.0
+        means[relax] = it.mean()
+    assert means["aitken"] < means["constant"]
