@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .block_link import BlockLink
 from .coupling import Exchange
 
 TO_DEM = [("dem_sleeper_velocity_m_s", "sleeper_velocity_m_s"), ("dem_sleeper_omega_rad_s", "sleeper_omega_rad_s"),
@@ -27,9 +28,10 @@ MICRO_UNITS = {"speed_mean_m_s": "m/s", "speed_max_m_s": "m/s", "speed_max_over_
 
 
 def make_dem(scene, run_dir: str | Path):
-    """The DEM participant and its exchanges with the track, or ``(None, [], [])`` if no zone needs DEM."""
+    """DEM participants ([proxy, block link]), their exchanges and the iterated ones; ``([], [], [])`` if no
+    zone needs DEM."""
     if "dem" not in scene.zone_of_sleeper("ballast"):
-        return None, [], []
+        return [], [], []
     from .dem.proxy import DemParticipant
     from .dem.schema import proxy_params
 
@@ -37,7 +39,18 @@ def make_dem(scene, run_dir: str | Path):
     dem = DemParticipant("dem", params)
     ex = [Exchange("track", a, "dem", b) for a, b in TO_DEM]
     back = [Exchange("dem", a, "track", b) for a, b in FROM_DEM]
-    return dem, ex + back, back
+    parts = [dem]
+    if scene.cfg.dem.block_coupling:
+        bal = scene.cfg.track.ballast
+        parts.append(BlockLink(params.n_groups, bal.shear_k_N_m, bal.shear_c_Ns_m, 2 * params.bed.max_radius_m,
+                               scene.cfg.dem.beta_3s))
+        ex += [Exchange("dem", "group_centroid_m", "blocks", "group_centroid_m"),
+               Exchange("dem", "group_velocity_m_s", "blocks", "group_velocity_m_s"),
+               Exchange("track", "dem_neighbour_block_z_m", "blocks", "block_z_m"),
+               Exchange("track", "dem_neighbour_block_vz_m_s", "blocks", "block_vz_m_s"),
+               Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
+               Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
+    return parts, ex + back, back
 
 
 class MicroRecorder:

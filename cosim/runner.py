@@ -58,9 +58,10 @@ class Simulation:
         self.participants = [self.source, self.track]
         self.exchanges = list(src.exchanges)
         iterated = list(src.iterated or [])
-        self.dem, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
-        if self.dem is not None:
-            self.participants.append(self.dem)
+        dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
+        self.dem = dem_parts[0] if dem_parts else None
+        if dem_parts:
+            self.participants += dem_parts
             self.exchanges += dem_ex
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,

@@ -30,6 +30,10 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("rolling_friction", F, 0.1, "-", min=0.0, doc="rolling resistance coefficient"),
     Key("rolling_model", str, "epsd2", choices=("epsd2", "cdt"), doc="LIGGGHTS rolling resistance model"),
     Key("n_groups", int, 17, "-", min=1, max=200, doc="equal-mass particle groups (paper: 17)"),
+    Key("block_coupling", bool, False,
+        doc="couple the groups to the neighbouring lumped blocks (Eq. 4); off by default: the softened bed is "
+            "~60x softer than the lumped shear springs (docs/dem.md)"),
+    Key("beta_3s", F, 1.18, "-", **POS, doc="shear damping correction of Eq. (4)"),
     Key("transport", str, "ipc", choices=("ipc", "tcp"), doc="socket transport to the worker"),
     Key("connect", str, None, nullable=True, doc="address of a worker started separately (connect mode)"),
     Key("token", str, None, nullable=True, doc="per-run token (required for non-loopback addresses)"),

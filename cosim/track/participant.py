@@ -48,9 +48,11 @@ class TrackParticipant(Participant):
         Build the lateral–torsional subsystem (only if something loads it).
     """
 
-    input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm")
+    input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm",
+                   "dem_block_force_N")
     output_names = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s", "dem_sleeper_displacement_m",
-                    "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad", "dem_sleeper_omega_rad_s")
+                    "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad", "dem_sleeper_omega_rad_s",
+                    "dem_neighbour_block_z_m", "dem_neighbour_block_vz_m_s")
 
     def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track"):
         super().__init__(name)
@@ -69,8 +71,20 @@ class TrackParticipant(Participant):
         n = len(self.contact_rails)
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
-                        "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3))}
+                        "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
+                        "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2))}
         self._points = None
+        self.neighbour_blocks = self._neighbour_blocks()
+
+    def _neighbour_blocks(self) -> np.ndarray:
+        """Ballast-block DOFs next to each DEM sleeper, (n_dem, 2 sides, 2 [previous, next]); -1 if none."""
+        blocks = self.vertical.block_dofs
+        out = np.full((len(self.dem_sleepers), 2, 2), -1)
+        for i, j in enumerate(self.dem_sleepers):
+            for k, nb in enumerate((j - 1, j + 1)):
+                if 0 <= nb < self.layout.n_sleepers:
+                    out[i, :, k] = blocks[:, nb]
+        return out
 
     @property
     def subsystems(self):
@@ -105,6 +119,8 @@ class TrackParticipant(Participant):
             pts.add_forces(F, f[:, 2])
             np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2])
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
+            nb = self.neighbour_blocks
+            np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
         else:  # lateral force at the rail head, hr above the shear centre
             pts.add_forces(F, f[:, 1], moment=-self.hr_m * f[:, 1])
             np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
@@ -149,8 +165,12 @@ class TrackParticipant(Participant):
             L = self.integrators["lateral"]
             disp[:, 1] = L.u[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
             vel[:, 1] = L.v[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
+        nb = self.neighbour_blocks
+        zb = np.where(nb >= 0, V.u[np.maximum(nb, 0)], 0.0)
+        vb = np.where(nb >= 0, V.v[np.maximum(nb, 0)], 0.0)
         return {"dem_sleeper_displacement_m": disp, "dem_sleeper_velocity_m_s": vel,
-                "dem_sleeper_rotation_rad": rot, "dem_sleeper_omega_rad_s": omega}
+                "dem_sleeper_rotation_rad": rot, "dem_sleeper_omega_rad_s": omega,
+                "dem_neighbour_block_z_m": zb, "dem_neighbour_block_vz_m_s": vb}
 
     def _save_state(self):
         return ({k: i.get_state() for k, i in self.integrators.items()},
