@@ -16,8 +16,8 @@ import numpy as np
 from .block_link import BlockLink
 from .coupling import Exchange
 
-TO_DEM = [("dem_sleeper_velocity_m_s", "sleeper_velocity_m_s"), ("dem_sleeper_omega_rad_s", "sleeper_omega_rad_s"),
-          ("dem_sleeper_displacement_m", "sleeper_displacement_m"), ("dem_sleeper_rotation_rad", "sleeper_rotation_rad")]
+TO_DEM = [(f"dem_sleeper_{q}", f"sleeper_{q}") for q in ("velocity_m_s", "omega_rad_s", "displacement_m",
+                                                          "rotation_rad")]
 FROM_DEM = [("reaction_change_N", "dem_reaction_N"), ("reaction_torque_change_Nm", "dem_reaction_torque_Nm")]
 
 #: micro measure -> units (recorded per micro step; other keys are skipped)
