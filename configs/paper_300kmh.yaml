@@ -1,0 +1,33 @@
+# The paper's scene (Fig. 1): 132 m, 220 sleepers (50 left transition + 20 core + 150 right transition),
+# the CRH380A-type coach at 300 km/h on German low-interference irregularities, DEM ballast under the 10th
+# sleeper of the core zone (sleeper index 59), lumped elsewhere. Paper bed: special-grade 22.4-63 mm grading,
+# ~17k spheres (prepared once, ~8 min, then cached). Speed sweep:
+#   make sweep SCENE=configs/paper_300kmh.yaml SPEEDS="250 275 300 325 350"
+title: paper scene - coach over DEM ballast under core sleeper 10, 300 km/h
+seed: 1
+speed_kmh: 300
+dt_s: 2.5e-5                 # the staggered vehicle-track coupling needs <= 4e-5 s (docs/vehicle.md)
+run_length_m: 47.25          # the paper's effective running length
+track:
+  sleeper_spacing_m: 0.6
+  length_m: 132.0
+  zones:
+    - {name: left_transition, sleepers: 50}
+    - {name: core_a, sleepers: 9}
+    - {name: core_dem, sleepers: 1, ballast: dem}    # the 10th sleeper of the core zone
+    - {name: core_b, sleepers: 10}
+    - {name: right_transition, sleepers: 150}
+vehicle:
+  parameters_file: crh380a
+  x_lead0_m: 27.0
+  irregularity: {source: spectrum, spectrum: german_low, wavelength_min_m: 1.0, wavelength_max_m: 80.0, seed: 1}
+dem:
+  bed: paper
+  micro_every_steps: 400     # every 10 ms
+coupling: {scheme: explicit}
+outputs:
+  observe:
+    - {name: dem_sleeper_seat, x_m: 35.7, rail: left}
+    - {name: core_sleeper7_seat, x_m: 33.9, rail: left}
+  histories: [rail_displacement, rail_acceleration, fastener_force, sleeper_displacement, ballast_displacement]
+  record_every_steps: 4
