@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .errors import ConfigError, CosimError
+from .errors import ConfigError, CosimError, Problem
 
 
 def _fail(exc: Exception, code: int) -> None:
@@ -28,28 +28,35 @@ def main() -> None:
 
 
 @main.command()
-@click.argument("config", type=click.Path(dir_okay=False))
+@click.argument("config", type=click.Path(dir_okay=False), required=False)
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="results file (default runs/<config name>.h5)")
+@click.option("--resume", "resume", type=click.Path(dir_okay=False, exists=True), default=None,
+              help="continue the run in this results file from its last checkpoint")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="override a scene key by dotted path, e.g. --set speed_kmh=350 (repeatable)")
 @click.option("--quiet", is_flag=True, help="no progress bar and no summary")
 @click.option("--skip-complete", is_flag=True,
               help="do nothing if OUT already holds a complete run of the same resolved scene")
-def run(config, out, overrides, quiet, skip_complete):
-    """Run the scene CONFIG and write an HDF5 results file."""
-    from .config.scene import load_scene
+def run(config, out, overrides, quiet, skip_complete, resume):
+    """Run the scene CONFIG and write an HDF5 results file (or continue one with --resume RESULTS)."""
+    from .config.scene import load_scene, scene_from_dict
     from .runner import is_complete
     from .runner import run as run_scene
 
     try:
-        scene = load_scene(config, list(overrides))
-        out = out or str(Path("runs") / (Path(config).stem + ".h5"))
+        if resume:
+            scene, out = _resumed_scene(resume, scene_from_dict), resume
+        elif config is None:
+            raise ConfigError([Problem("CONFIG", None, "give a scene file, or --resume RESULTS")])
+        else:
+            scene = load_scene(config, list(overrides))
+            out = out or str(Path("runs") / (Path(config).stem + ".h5"))
         if skip_complete and is_complete(out, scene):
             if not quiet:
                 click.echo(f"{out}: complete run of this scene exists, skipped")
             return
-        summary = run_scene(scene, out, progress=not quiet)
+        summary = run_scene(scene, out, progress=not quiet, resume=bool(resume))
     except ConfigError as exc:
         _fail(exc, 2)
     except CosimError as exc:
@@ -62,6 +69,18 @@ def run(config, out, overrides, quiet, skip_complete):
                    f"{summary.wall_s:.2f} s wall ({summary.wall_per_simulated_s:.2f} s per simulated s)")
         for line in summary.measures.get("table", "").splitlines():
             click.echo(line)
+
+
+def _resumed_scene(results, scene_from_dict):
+    import h5py
+    import yaml
+
+    try:
+        with h5py.File(results, "r") as f:
+            raw, source = yaml.safe_load(f.attrs["config_yaml"]), str(f.attrs.get("config_source", results))
+    except (OSError, KeyError) as exc:
+        raise ConfigError([Problem("--resume", results, f"a cosim results file ({exc})")]) from None
+    return scene_from_dict(raw, source=source)
 
 
 @main.command()

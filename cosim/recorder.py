@@ -40,6 +40,22 @@ class Recorder:
         self._channels: dict[str, tuple[h5py.Dataset, list]] = {}
         self.rows = 0
 
+    @classmethod
+    def reopen(cls, path, lengths: dict, flush_every: int = 500) -> Recorder:
+        """Open an existing results file to continue it, truncating each history to ``lengths``."""
+        self = cls.__new__(cls)
+        self.path = Path(path)
+        self.file = h5py.File(self.path, "a")
+        self.file.attrs["status"] = "running"
+        self.flush_every = int(flush_every)
+        self._channels = {}
+        for name, n in lengths.items():
+            ds = self.file[name]
+            ds.resize(n, axis=0)
+            self._channels[name] = (ds, [])
+        self.rows = lengths.get("time_s", 0)
+        return self
+
     def channel(self, name: str, shape: tuple, units: str, description: str = "", dtype=float) -> None:
         """Declare a time-history dataset ``name`` with per-row ``shape``."""
         ds = self.file.create_dataset(name, shape=(0,) + tuple(shape), maxshape=(None,) + tuple(shape),

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .checkpoint import read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
 from .dem_link import MicroRecorder, make_dem
 from .errors import ConfigError, Problem, StabilityError
@@ -172,8 +173,8 @@ def is_complete(path, scene) -> bool:
         return False
 
 
-def run(scene, out_path, progress: bool = True) -> RunSummary:
-    """Run ``scene`` and write results to ``out_path``.
+def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSummary:
+    """Run ``scene`` and write results to ``out_path`` (or continue it from its checkpoint if ``resume``).
 
     Setup errors (:class:`ConfigError`) are raised before the file is
     created. If a step fails, everything recorded so far is flushed and the
@@ -181,17 +182,28 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
     """
     sim = Simulation(scene, run_dir=Path(str(out_path) + ".dem"))
     cfg = scene.cfg
-    rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
+    ckpt = read_checkpoint(out_path) if resume else None
+    if ckpt is None:
+        rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
+    else:
+        rec = Recorder.reopen(out_path, ckpt["lengths"], flush_every=cfg.outputs.flush_every_steps)
     t_wall = time.perf_counter()
     status = "failed"
     try:
-        sim.declare(rec)
+        if ckpt is None:
+            sim.declare(rec)
         sim.initialize()
-        rec.record(sim.row(None))
         micro = MicroRecorder(sim.dem, rec) if sim.dem is not None else None
+        k0 = 0
+        if ckpt is None:
+            rec.record(sim.row(None))
+        else:
+            restore(sim, ckpt)
+            k0 = ckpt["step"]
         n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
-        with Progress(n_steps, cfg.dt_s, enabled=progress) as bar:
-            for k in range(1, n_steps + 1):
+        ck_every = cfg.outputs.checkpoint_every_steps
+        with Progress(n_steps - k0, cfg.dt_s, enabled=progress) as bar:
+            for k in range(k0 + 1, n_steps + 1):
                 info = sim.scheme.step(cfg.dt_s)
                 if k % every == 0:
                     rec.record(sim.row(info))
@@ -199,6 +211,8 @@ def run(scene, out_path, progress: bool = True) -> RunSummary:
                     rec.record(sim.snapshot(), count=False)
                 if micro is not None:
                     micro.update()
+                if ck_every and k % ck_every == 0:
+                    write_checkpoint(sim, rec, k, micro.done if micro else 0)
                 bar.update()
         status = "complete"
         measures = sim.measures(rec)

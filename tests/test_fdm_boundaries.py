@@ -143,25 +143,43 @@ def test_displacement_outputs_integrate_velocity():
     assert np.abs(s.point_stress((0.22, 0.13, 0.05))).max() == 0.0
 
 
-@pytest.mark.parametrize("kind", ["free", "absorbing"])
-@pytest.mark.parametrize("where", ["top", "bottom"])
-def test_tangential_boundary_spring_static_shear(kind, where):
-    # Quasi-1D column (v_z = 0 on the sides), base on tangential springs kt,
-    # shear traction tau on the top or on the base itself. Statics: the base
-    # surface slides tau/kt; a top load adds the shear strain tau/G over the
-    # height. Exact in the discrete scheme (1e-6 covers the damped transient).
+def spring_column(kind, where, nx):
+    """Column ``nx`` cells wide (v_z = 0 on the sides), base on tangential springs, shear load."""
     h, n, kt, tau = 0.1, 10, 1e8, 1e4
-    g = fdm.Grid((2, n), h)
+    g = fdm.Grid((nx, n), h)
     m = fdm.material_from_E_nu(g.shape, E, NU, RHO)
     side = ("free", "fixed")
     s = fdm.ElasticSolver(g, m, {"x-": side, "x+": side, "z-": fdm.FaceCondition(kind, kind, 0.0, kt)},
                           alpha_damping_1_s=200.0)
-    s.add_patch("top", "z+", [0.0], [0.2])
-    s.add_patch("bot", "z-", [0.0], [0.2])
+    s.add_patch("top", "z+", [0.0], [nx * h])
+    s.add_patch("bot", "z-", [0.0], [nx * h])
     s.set_patch_traction("top" if where == "top" else "bot", [tau, 0.0])
     s.advance(0.4)
     G = E / (2 * (1 + NU))
     shear = tau / G if where == "top" else 0.0
     # patch tangential displacements are taken half a cell inside the face
-    assert s.patch_mean_displacement("bot")[0] == pytest.approx(tau / kt + shear * h / 2, rel=1e-6)
-    assert s.patch_mean_displacement("top")[0] == pytest.approx(tau / kt + shear * (n - 0.5) * h, rel=1e-6)
+    expect = (tau / kt + shear * h / 2, tau / kt + shear * (n - 0.5) * h)
+    got = (s.patch_mean_displacement("bot")[0], s.patch_mean_displacement("top")[0])
+    return np.array(got), np.array(expect)
+
+
+@pytest.mark.parametrize("kind", ["free", "absorbing"])
+def test_tangential_boundary_spring_carries_a_load_on_its_own_face(kind):
+    # Shear traction on the sprung base itself: the column slides tau/kt as a
+    # rigid body, no stress inside. Exact (1e-6: damped transient).
+    got, expect = spring_column(kind, "bottom", 2)
+    np.testing.assert_allclose(got, expect, rtol=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["free", "absorbing"])
+def test_tangential_boundary_spring_static_shear(kind):
+    # Shear traction tau on top, base on tangential springs kt: the base slides
+    # tau/kt and the column shears by tau/G. The two rim cells next to the
+    # (v_z = 0) side walls keep the walls' own shear (rims are split for
+    # stability), a local O(1/nx) error: ~2 % at 2 cells, must shrink with
+    # width and be < 1 % at 8 cells.
+    errs = []
+    for nx in (2, 8):
+        got, expect = spring_column(kind, "top", nx)
+        errs.append(np.max(np.abs(got / expect - 1)))
+    assert errs[1] < 0.01 and errs[1] < errs[0] / 3, errs

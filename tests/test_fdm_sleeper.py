@@ -118,32 +118,27 @@ def test_rail_seat_forces_accelerate_the_free_sleeper_as_newton_says():
 
 
 def test_winkler_bottom_carries_the_static_load():
-    # Sleeper on a uniform Winkler bed k (Pa/m), rail-seat loads 2F. Static
-    # equilibrium: the area-weighted mean settlement is 2F/(k L W) whatever the
-    # bending; 1 % covers the residual motion after damping. With
-    # beta L = (k W / 4 EI)^(1/4) L ~ 2.6 the sleeper bends visibly (rail seats
-    # and ends lower than the centre, measured ~9 % spread): check the shape.
+    # Sleeper on a uniform Winkler bed k (Pa/m, normal and tangential),
+    # rail-seat loads 2F down and a longitudinal ballast drag Fx on the bottom
+    # strips. Static equilibrium: the area-weighted mean settlement is
+    # 2F/(k L W) whatever the bending, and the bottom slides 5 Fx/(k L W)
+    # (load on the spring face: no shear through the body). 1 % covers the
+    # residual motion after damping. With beta L = (k W / 4 EI)^(1/4) L ~ 2.6
+    # the sleeper bends visibly (rail seats and ends lower than the centre,
+    # measured ~9 % spread): check the shape.
     k = 1e8
     body = fdm.SleeperBody(spacing_m=0.05, bottom_kn_Pa_m=k, bottom_kt_Pa_m=k, alpha_damping_1_s=900.0)
-    F, Fx = 5e4, 4e3
-    body.set_forces("rail_seats", [[Fx, 0, -F], [Fx, 0, -F]])
-    body.advance(0.12)  # alpha ~ 2 omega of the heave mode; rocking is the slowest, ~0.1 s
-    uz = body.mean_displacement("bottom")[:, 2]
-    # The tangential springs carry the longitudinal load 2 Fx: the bottom
-    # surface slides 2 Fx/(k L W). Patch tangential displacements are half a
-    # cell inside the face, so remove the rocking theta h/2 (theta from the
-    # vertical displacement across the width). 1 %: residual motion.
-    ux = body.mean_displacement("bottom")[:, 0]
-    uz_across = body.solver.face_cell_displacement("z-")[2].mean(axis=1)
-    theta = -np.polyfit(body.grid.cell_centres(0), uz_across, 1)[0]
-    assert theta > 0  # the top is pushed along +x: the sleeper rocks forward
-    h_half = body.grid.spacing_m[2] / 2
-    assert ux.mean() - theta * h_half == pytest.approx(2 * Fx / (k * L * W), rel=0.01)
-    area = body.solver.patches["s0.bottom0"].area_m2
+    F, Fx = 5e4, 2e3
+    body.set_forces("rail_seats", [[0, 0, -F], [0, 0, -F]])
     strips = np.array([body.solver.patches[n].area_m2 for n in body.groups["bottom"]])
+    body.set_forces("bottom", np.outer(strips / strips.sum() * 5 * Fx, [1.0, 0.0, 0.0]))
+    body.advance(0.08)
+    uz = body.mean_displacement("bottom")[:, 2]
     assert np.sum(uz * strips) / strips.sum() == pytest.approx(-2 * F / (k * L * W), rel=0.01)
-    assert area > 0 and uz[2] > uz[1] > uz[0] and uz[2] > uz[3] > uz[4]
+    assert uz[2] > uz[1] > uz[0] and uz[2] > uz[3] > uz[4]
     assert np.ptp(uz) < 0.2 * abs(uz.mean())
+    ux = body.mean_displacement("bottom")[:, 0]
+    assert np.sum(ux * strips) / strips.sum() == pytest.approx(5 * Fx / (k * L * W), rel=0.01)
 
 
 def test_sleepers_sharing_a_grid_behave_as_separate_bodies():

@@ -131,6 +131,8 @@ OUTPUTS = Section("outputs", (
     Key("record_every_steps", int, 1, "-", min=1, doc="record every N-th step"),
     Key("snapshot_every_steps", int, 0, "-", min=0, doc="full rail deflection every N steps (0 = off)"),
     Key("flush_every_steps", int, 500, "-", min=1, doc="flush HDF5 to disk every N recorded steps"),
+    Key("checkpoint_every_steps", int, 0, "-", min=0,
+        doc="write the whole coupled state every N master steps for cosim run --resume (0 = off)"),
 ), doc="what is written to the HDF5 results")
 
 SCENE = Section("scene", (
