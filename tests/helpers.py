@@ -21,3 +21,14 @@ def scene(sleepers=(50, 20, 150), overrides=(), **top):
 def fit_order(h, err) -> float:
     """Slope of log(err) against log(h) by least squares."""
     return float(np.polyfit(np.log(h), np.log(err), 1)[0])
+
+
+def liggghts_available() -> bool:
+    """True if the Debian LIGGGHTS library can be found."""
+    import ctypes.util
+    from pathlib import Path
+
+    if ctypes.util.find_library("liggghts"):
+        return True
+    return any(Path(d, "libliggghts.so.3").exists() for d in ("/usr/lib/x86_64-linux-gnu", "/usr/lib",
+                                                               "/usr/lib/aarch64-linux-gnu"))

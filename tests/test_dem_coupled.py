@@ -21,11 +21,10 @@ from cosim.runner import run
 from cosim.support import LumpedBallastParticipant
 from cosim.track.participant import TrackParticipant
 from cosim.track.probes import TrackProbes
+from helpers import liggghts_available
 
-pytestmark = pytest.mark.liggghts
-if not any(os.path.exists(p) for p in ("/usr/lib/x86_64-linux-gnu/libliggghts.so.3", "/usr/lib/libliggghts.so.3",
-                                       "/usr/lib/aarch64-linux-gnu/libliggghts.so.3")):
-    pytestmark = [pytestmark, pytest.mark.skip(reason="LIGGGHTS not installed (apt-get install -y liggghts)")]
+pytestmark = [pytest.mark.liggghts,
+              pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install -y liggghts")]
 
 SMOKE = "configs/smoke.yaml"
 
