@@ -16,6 +16,7 @@ import numpy as np
 from .checkpoint import read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
 from .dem_link import MicroRecorder, make_dem
+from .fdm_scene import make_fdm
 from .errors import ConfigError, Problem, StabilityError
 from .progress import Progress
 from .provenance import metadata
@@ -54,8 +55,12 @@ class Simulation:
         src = make_source(scene)
         self.source, self.is_vehicle = src.participant, src.is_vehicle
         self.contact_rails = src.contact_rails
+        fdm = cfg.fdm.subgrade if cfg.fdm is not None else None
         self.track = TrackParticipant(cfg.track, scene.zone_of_sleeper("ballast"), src.contact_rails,
-                                      cfg.dt_s, cfg.integrator, lateral=src.lateral)
+                                      cfg.dt_s, cfg.integrator, lateral=src.lateral,
+                                      sleeper_kind=scene.zone_of_sleeper("sleeper"),
+                                      subgrade_kind=scene.zone_of_sleeper("subgrade"),
+                                      interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0))
         self.participants = [self.source, self.track]
         self.exchanges = list(src.exchanges)
         iterated = list(src.iterated or [])
@@ -65,6 +70,9 @@ class Simulation:
             self.participants += dem_parts
             self.exchanges += dem_ex
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
+        fdm_parts, fdm_ex = make_fdm(scene, self.track)
+        self.participants += fdm_parts
+        self.exchanges += fdm_ex
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
                                   init_order=[p.name for p in self.participants[2:]])
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)

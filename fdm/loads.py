@@ -50,6 +50,7 @@ class LoadsMixin:
         self._face_load = {f: np.zeros((nd, *s)) for f, s in self._face_shape.items()}
         self._edge_load = {}
         self._loads_dirty = True
+        self._dirty_faces: set[str] = set()  # faces whose patch loads changed since the last assembly
         self._face_u = {f: np.zeros((nd, *s)) for f, s in self._face_shape.items()}
         self._tracked = {f for f, c in self.bc.items() if c.kn_Pa_m > 0 or c.kt_Pa_m > 0}
         # tangential springs: surface displacement (absorbing faces) or last edge load (free faces)
@@ -108,8 +109,10 @@ class LoadsMixin:
 
     def set_patch_traction(self, name: str, traction_Pa) -> None:
         """Set the traction (global components, Pa) applied on the body over a patch."""
-        self.patches[name].traction_Pa = np.asarray(traction_Pa, float).reshape(self.ndim).copy()
+        p = self.patches[name]
+        p.traction_Pa = np.asarray(traction_Pa, float).reshape(self.ndim).copy()
         self._loads_dirty = True
+        self._dirty_faces.add(p.face)
 
     def set_patch_force(self, name: str, force_N) -> None:
         """Set the total force on the body over a patch (N; N/m in 2D), spread uniformly."""
@@ -147,14 +150,20 @@ class LoadsMixin:
         """Rebuild face and edge loads from the patches if they changed; True if rebuilt."""
         if not self._loads_dirty:
             return False
-        for f in self._face_load:
+        # only the faces whose patches changed (all of them the first time)
+        faces = set(self._face_load) if not self._edge_load else (self._dirty_faces or set(self._face_load))
+        for f in faces:
             self._face_load[f][...] = 0.0
         for p in self.patches.values():
-            self._face_load[p.face][(slice(None), *p.index)] += p.traction_Pa.reshape((-1,) + (1,) * (self.ndim - 1))
-        for f, load in self._face_load.items():
+            if p.face in faces:
+                self._face_load[p.face][(slice(None), *p.index)] += p.traction_Pa.reshape(
+                    (-1,) + (1,) * (self.ndim - 1))
+        for f in faces:
+            load = self._face_load[f]
             a, _ = self.grid.face_axis_side(f)
             self._edge_load[f] = {b: node_average(load[b], in_face_axis(a, b), "edge")
                                   for b in range(self.ndim) if b != a}
+        self._dirty_faces = set()
         self._loads_dirty = False
         return True
 

@@ -13,7 +13,8 @@ from .scene_schema import HISTORY_CHOICES
 def consistency_problems(r: dict) -> list[Problem]:
     """All cross-key problems of a resolved scene."""
     out: list[Problem] = []
-    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle, _dem):
+    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle, _dem,
+                  _fdm):
         try:
             out += check(r)
         except (TypeError, KeyError, AttributeError):
@@ -141,3 +142,9 @@ def _dem(r):
         except ConfigError as exc:
             out += exc.problems
     return out
+
+
+def _fdm(r):
+    from ..fdm_scene import fdm_problems
+
+    return fdm_problems(r) if r.get("fdm") else []

@@ -99,12 +99,14 @@ def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>"
 
 
 def _fill_needed_sections(resolved: dict) -> None:
-    """A zone with ``ballast: dem`` needs the ``dem`` section: fill its defaults if it was left out."""
+    """Zones with ``ballast: dem`` / FDM models need the ``dem`` / ``fdm`` section: fill its defaults if missing."""
+    from .scene_schema import DEM_SECTION, FDM_SECTION
+
     zones = resolved.get("track", {}).get("zones") or []
     if resolved.get("dem") is None and any(z.get("ballast") == "dem" for z in zones):
-        from .scene_schema import DEM_SECTION
-
         resolved["dem"], _ = resolve({}, DEM_SECTION, "dem")
+    if resolved.get("fdm") is None and any("fdm" in (z.get("sleeper"), z.get("subgrade")) for z in zones):
+        resolved["fdm"], _ = resolve({}, FDM_SECTION, "fdm")
 
 
 def load_scene(path: str | Path, overrides: list[str] = ()) -> Scene:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..dem.schema import DEM_SECTION
+from ..fdm_scene import FDM_SECTION
 from ..vehicle.schema import VEHICLE_SECTION
 from .schema import Key, ListOf, Section
 
@@ -143,7 +144,7 @@ SCENE = Section("scene", (
     Key("duration_s", F, None, "s", **POS, nullable=True,
         doc="simulated time; default: time to run run_length_m"),
     Key("run_length_m", F, 47.25, "m", **POS, doc="distance the leading load travels (paper: 47.25 m)"),
-    TRACK, LOADS, replace(VEHICLE_SECTION, optional=True), DEM_SECTION, INTEGRATOR, COUPLING, OUTPUTS,
+    TRACK, LOADS, replace(VEHICLE_SECTION, optional=True), DEM_SECTION, FDM_SECTION, INTEGRATOR, COUPLING, OUTPUTS,
 ), doc="a cosim scene")
 
 HISTORY_CHOICES = ("rail_displacement", "rail_velocity", "rail_acceleration", "fastener_force",

@@ -67,6 +67,7 @@ class Subsystem:
     phi: float
     sleeper_dofs: dict = field(default_factory=dict)
     block_dofs: np.ndarray | None = None
+    anchors: object = None
 
     @property
     def n_dofs(self) -> int:
@@ -134,38 +135,95 @@ def _finish(name, b, lumped, rail_dofs, phi, sleeper_dofs, blocks, ends, layout,
     return Subsystem(name, M, b.build("C"), K, sp.diags(ML_diag).tocsr(), rail_dofs, phi, sleeper_dofs, blocks)
 
 
-def build_vertical(layout: Layout, track, ballast_kind: list[str]) -> Subsystem:
-    """Assemble the vertical subsystem from the ``track`` config."""
+@dataclass
+class Anchors:
+    """Spring-dampers from track DOFs to points of external bodies (FDM sleepers, FDM subgrade).
+
+    The spring's stiffness sits in the track's K (implicit on the track side);
+    the external point's motion enters as a load ``k w + c w'``. Attributes
+    are arrays over anchors: ``dofs``, ``k_N_m``, ``c_Ns_m``, and ``labels``
+    ``(kind, sleeper, index)`` with kind ``seat`` (index = rail), ``bottom``
+    (index = side) or ``subgrade`` (index = side).
+    """
+
+    dofs: np.ndarray
+    k_N_m: np.ndarray
+    c_Ns_m: np.ndarray
+    labels: list
+
+    def __len__(self) -> int:
+        return len(self.dofs)
+
+
+def _anchor_list():
+    return {"dofs": [], "k": [], "c": [], "labels": []}
+
+
+def _anchor(a, dof, k, c, label):
+    a["dofs"].append(dof)
+    a["k"].append(k)
+    a["c"].append(c)
+    a["labels"].append(label)
+
+
+def build_vertical(layout: Layout, track, ballast_kind: list[str], sleeper_kind: list[str] | None = None,
+                   subgrade_kind: list[str] | None = None, interface=(0.0, 0.0)) -> Subsystem:
+    """Assemble the vertical subsystem from the ``track`` config.
+
+    Per sleeper: ``sleeper_kind`` rigid (z and roll DOFs) or fdm (no DOFs: the rail seats are anchored to the
+    FDM sleeper's seat patches, the ballast blocks to its bottom); ``subgrade_kind`` lumped (spring to the
+    ground) or fdm (the blocks are anchored to the FDM subgrade's patch by the ``interface`` spring-damper).
+    """
+    n_sl = layout.n_sleepers
+    sleeper_kind = sleeper_kind or ["rigid"] * n_sl
+    subgrade_kind = subgrade_kind or ["lumped"] * n_sl
     lumped_ballast = np.array([k == "lumped" for k in ballast_kind])
-    start, seat, n = _number(layout, 4, 2 + 2 * lumped_ballast)
+    rigid = np.array([k == "rigid" for k in sleeper_kind])
+    start, seat, n = _number(layout, 4, 2 * rigid + 2 * lumped_ballast)
     rail = np.stack([np.column_stack([start + 2 * r, start + 2 * r + 1]) for r in range(2)])
-    zs, roll = seat, seat + 1
-    blocks = np.full((2, layout.n_sleepers), -1)
-    blocks[0, lumped_ballast] = seat[lumped_ballast] + 2
-    blocks[1, lumped_ballast] = seat[lumped_ballast] + 3
-    b, lumped = SparseBuilder(n), []
+    zs, roll = np.where(rigid, seat, -1), np.where(rigid, seat + 1, -1)
+    blocks = np.full((2, n_sl), -1)
+    first_block = seat + 2 * rigid
+    blocks[0, lumped_ballast] = first_block[lumped_ballast]
+    blocks[1, lumped_ballast] = first_block[lumped_ballast] + 1
+    b, lumped, anchors = SparseBuilder(n), [], _anchor_list()
     sec_v, _ = rail_sections(track.rail)
     _rail_block(b, layout, rail, sec_v, lumped)
     f, s, bl, sg = track.fastener, track.sleeper, track.ballast, track.subgrade
-    seats = rail[:, layout.seat_node(np.arange(layout.n_sleepers)), 0]
+    seats = rail[:, layout.seat_node(np.arange(n_sl)), 0]
     for r in range(2):
         y = RAIL_Y_SIGN[r] * track.rail.half_spacing_m
-        b.spring(np.column_stack([seats[r], zs, roll]), [1.0, -1.0, -y], f.kz_N_m, f.cz_Ns_m)
-    b.diagonal("M", zs, s.mass_kg)
-    b.diagonal("M", roll, s.roll_inertia_kg_m2)
+        b.spring(np.column_stack([seats[r, rigid], zs[rigid], roll[rigid]]), [1.0, -1.0, -y], f.kz_N_m, f.cz_Ns_m)
+        for j in np.flatnonzero(~rigid):
+            _anchor(anchors, seats[r, j], f.kz_N_m, f.cz_Ns_m, ("seat", j, r))
+    b.diagonal("M", zs[rigid], s.mass_kg)
+    b.diagonal("M", roll[rigid], s.roll_inertia_kg_m2)
+    fdm_sub = np.array([k == "fdm" for k in subgrade_kind])
     for side in range(2):
         ok = lumped_ballast
         y = RAIL_Y_SIGN[side] * s.support_half_distance_m
-        zb = blocks[side, ok]
-        b.spring(np.column_stack([zs[ok], roll[ok], zb]), [1.0, y, -1.0], bl.kz_N_m, bl.cz_Ns_m)
-        b.diagonal("M", zb, bl.block_mass_kg)
-        b.diagonal("K", zb, track.subgrade.kz_N_m)
-        b.diagonal("C", zb, sg.cz_Ns_m)
+        on_rigid = ok & rigid
+        b.spring(np.column_stack([zs[on_rigid], roll[on_rigid], blocks[side, on_rigid]]), [1.0, y, -1.0],
+                 bl.kz_N_m, bl.cz_Ns_m)
+        for j in np.flatnonzero(ok & ~rigid):
+            _anchor(anchors, blocks[side, j], bl.kz_N_m, bl.cz_Ns_m, ("bottom", j, side))
+        b.diagonal("M", blocks[side, ok], bl.block_mass_kg)
+        to_ground = ok & ~fdm_sub
+        b.diagonal("K", blocks[side, to_ground], sg.kz_N_m)
+        b.diagonal("C", blocks[side, to_ground], sg.cz_Ns_m)
+        for j in np.flatnonzero(ok & fdm_sub):
+            _anchor(anchors, blocks[side, j], interface[0], interface[1], ("subgrade", j, side))
         pair = ok[:-1] & ok[1:]
         b.spring(np.column_stack([blocks[side, :-1][pair], blocks[side, 1:][pair]]), [1.0, -1.0],
                  bl.shear_k_N_m, bl.shear_c_Ns_m)
-    return _finish("vertical", b, lumped, rail, sec_v.phi(layout.element_length_m), {"z": zs, "roll": roll},
-                   blocks, track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(2)])
+    anc = Anchors(np.array(anchors["dofs"], dtype=int), np.array(anchors["k"], dtype=float),
+                  np.array(anchors["c"], dtype=float), anchors["labels"])
+    b.diagonal("K", anc.dofs, anc.k_N_m)
+    b.diagonal("C", anc.dofs, anc.c_Ns_m)
+    sub = _finish("vertical", b, lumped, rail, sec_v.phi(layout.element_length_m), {"z": zs, "roll": roll},
+                  blocks, track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(2)])
+    sub.anchors = anc
+    return sub
 
 
 def build_lateral(layout: Layout, track, ballast_kind: list[str] | None = None) -> Subsystem:

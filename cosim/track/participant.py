@@ -49,18 +49,22 @@ class TrackParticipant(Participant):
     """
 
     input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm",
-                   "dem_block_force_N")
+                   "dem_block_force_N", "anchor_z_m", "anchor_vz_m_s")
     output_names = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s", "dem_sleeper_displacement_m",
                     "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad", "dem_sleeper_omega_rad_s",
-                    "dem_neighbour_block_z_m", "dem_neighbour_block_vz_m_s")
+                    "dem_neighbour_block_z_m", "dem_neighbour_block_vz_m_s", "anchor_force_N", "anchor_u_m",
+                    "anchor_v_m_s")
 
-    def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track"):
+    def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track",
+                 sleeper_kind=None, subgrade_kind=None, interface=(0.0, 0.0)):
         super().__init__(name)
         self.layout = Layout(len(ballast_kind), track.sleeper_spacing_m, track.elements_per_bay)
         self.track_cfg = track
         self.contact_rails = np.asarray(contact_rails, dtype=int)
         self.dem_sleepers = np.flatnonzero(np.array(ballast_kind) == "dem")
-        self.vertical = build_vertical(self.layout, track, list(ballast_kind))
+        self.vertical = build_vertical(self.layout, track, list(ballast_kind), sleeper_kind, subgrade_kind,
+                                       interface)
+        self.anchors = self.vertical.anchors
         self.lateral = build_lateral(self.layout, track, list(ballast_kind)) if lateral else None
         opts = {"theta": integrator.theta} if integrator.method == "wilson" else {}
         self.integrators = {}
@@ -72,7 +76,8 @@ class TrackParticipant(Participant):
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
-                        "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2))}
+                        "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2)),
+                        "anchor_z_m": np.zeros(len(self.anchors)), "anchor_vz_m_s": np.zeros(len(self.anchors))}
         self._points = None
         self.neighbour_blocks = self._neighbour_blocks()
 
@@ -121,6 +126,8 @@ class TrackParticipant(Participant):
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
             nb = self.neighbour_blocks
             np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
+            a = self.anchors  # external points pull their springs: k w + c w'
+            np.add.at(F, a.dofs, a.k_N_m * self._inputs["anchor_z_m"] + a.c_Ns_m * self._inputs["anchor_vz_m_s"])
         else:  # lateral force at the rail head, hr above the shear centre
             pts.add_forces(F, f[:, 1], moment=-self.hr_m * f[:, 1])
             np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
@@ -150,6 +157,10 @@ class TrackParticipant(Participant):
         else:
             out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(self.contact_rails))
         out.update(self.dem_sleeper_kinematics())
+        a = self.anchors
+        out["anchor_u_m"], out["anchor_v_m_s"] = V.u[a.dofs], V.v[a.dofs]
+        out["anchor_force_N"] = (a.k_N_m * (V.u[a.dofs] - self._inputs["anchor_z_m"])
+                                 + a.c_Ns_m * (V.v[a.dofs] - self._inputs["anchor_vz_m_s"]))
         return out
 
     def dem_sleeper_kinematics(self) -> dict:

@@ -81,11 +81,13 @@ class TrackProbes:
             out["rail_az_m_s2"] = self.pv.bending(V.a)
         if "fastener_force" in h:
             f = self.track.track_cfg.fastener
-            d = V.u[self.seat_w] - V.u[self.zs] - self.y_rail * V.u[self.roll]
-            dv = V.v[self.seat_w] - V.v[self.zs] - self.y_rail * V.v[self.roll]
-            out["fastener_compression_N"] = -(f.kz_N_m * d + f.cz_Ns_m * dv)
-        if "sleeper_displacement" in h:
-            out["sleeper_z_m"] = V.u[self.zs] + self.y_rail * V.u[self.roll]
+            zs, roll = np.maximum(self.zs, 0), np.maximum(self.roll, 0)
+            d = V.u[self.seat_w] - V.u[zs] - self.y_rail * V.u[roll]
+            dv = V.v[self.seat_w] - V.v[zs] - self.y_rail * V.v[roll]
+            out["fastener_compression_N"] = np.where(self.zs >= 0, -(f.kz_N_m * d + f.cz_Ns_m * dv), np.nan)
+        if "sleeper_displacement" in h:  # NaN for FDM sleepers (their response is in fdm/)
+            z = V.u[np.maximum(self.zs, 0)] + self.y_rail * V.u[np.maximum(self.roll, 0)]
+            out["sleeper_z_m"] = np.where(self.zs >= 0, z, np.nan)
         if "ballast_displacement" in h:
             out["ballast_z_m"] = np.where(self.block >= 0, V.u[np.maximum(self.block, 0)], np.nan)
         return out
