@@ -1,0 +1,85 @@
+"""The track with FDM sleepers and an FDM subgrade under a sleeper range, against the lumped track."""
+
+import numpy as np
+import pytest
+
+from cosim.config.scene import scene_from_dict
+from cosim.errors import ConfigError
+from cosim.runner import Simulation
+
+BASE = {
+    "speed_kmh": 36.0, "dt_s": 1e-4, "duration_s": 0.3, "seed": 1,
+    "track": {"zones": [{"name": "a", "sleepers": 14}, {"name": "core", "sleepers": 4},
+                        {"name": "b", "sleepers": 14}], "ends": {"absorbing_bays": 5}},
+    "loads": {"start_x_m": 7.8, "wheels": [{"offset_m": 0.0, "vertical_N": 70000.0}]},
+    "outputs": {"observe": [{"name": "core1", "x_m": 9.3, "rail": "left"}],
+                "histories": ["rail_displacement", "ballast_displacement"]},
+}
+
+
+def _scene(core=None, overrides=()):
+    raw = {**BASE, "track": {**BASE["track"], "zones": [dict(z) for z in BASE["track"]["zones"]]}}
+    raw["track"]["zones"][1].update(core or {})
+    return scene_from_dict(raw, list(overrides))
+
+
+def _run(scene):
+    sim = Simulation(scene)
+    sim.initialize()
+    rail, block, fdm = [], [], []
+    zone = next((p for p in sim.participants if p.name == "fdm"), None)
+    for _ in range(scene.n_steps):
+        sim.scheme.step(scene.cfg.dt_s)
+        s = sim.probes.sample()
+        rail.append(s["rail_z_m"][0])
+        block.append(s["ballast_z_m"][0])
+        if zone is not None:
+            fdm.append((zone.get_outputs()["anchor_z_m"].copy(), zone.get_outputs()["anchor_force_N"].copy()))
+    sim.scheme.finalize()
+    return np.array(rail), np.array(block), fdm, sim
+
+
+def test_fdm_sleeper_close_to_rigid_sleeper():
+    # A concrete FDM sleeper of the rigid sleeper's mass (rho chosen so) under a symmetric wheelset: its rail-seat
+    # deflection differs from the rigid body's only by sleeper bending (~0.02 mm under 35 kN per seat, a few %
+    # of the ~0.8 mm rail deflection) and by where the ballast blocks attach (strip means, not +-0.95 m; only
+    # roll feels that). Peak rail displacement within 5 %.
+    rho = 237.0 / (2.5 * 0.3 * 0.2)
+    rigid, _, _, _ = _run(_scene())
+    fdm, _, _, _ = _run(_scene({"sleeper": "fdm"}, [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1"]))
+    assert np.isfinite(fdm).all()
+    assert abs(fdm.min() - rigid.min()) < 0.05 * abs(rigid.min())
+    assert fdm.min() != rigid.min()  # the FDM body is really in the loop
+
+
+def test_fdm_subgrade_vs_equivalent_lumped_subgrade():
+    # FDM subgrade block (embankment over ground, viscoelastic sides/bottom) under the core sleepers. Its secant
+    # stiffness under the loaded sleeper (patch force / patch settlement at the peak) defines the equivalent
+    # lumped subgrade spring (per block, in series with the interface spring). The lumped track with it must give
+    # the peak rail deflection within 10 % and the ballast-block deflection within 20 %: the continuum spreads load
+    # to the neighbouring patches (coupled settlements), which independent springs cannot, and the secant
+    # stiffness at the peak is one number for a dynamic, spatially varying response.
+    sc = _scene({"subgrade": "fdm"})
+    rail_f, block_f, fdm, sim = _run(sc)
+    labels = sim.track.anchors.labels
+    i_peak = int(np.argmin(block_f))
+    z, f = fdm[i_peak]
+    j = sim.track.layout.nearest_sleeper(9.3)
+    sel = [i for i, (kind, jj, side) in enumerate(labels) if kind == "subgrade" and jj == j]
+    k_patch = -f[sel].sum() / -z[sel].mean()  # patch force (down) over settlement (down), both sides together
+    ki = sc.cfg.fdm.subgrade.interface_k_N_m
+    kf_eq = 1.0 / (1.0 / (k_patch / 2) + 1.0 / ki)  # per block: half the patch in series with the interface
+    rail_l, block_l, _, _ = _run(_scene(overrides=[f"track.subgrade.kz_N_m={kf_eq}"]))
+    assert abs(rail_l.min() - rail_f.min()) < 0.10 * abs(rail_f.min())
+    assert abs(block_l.min() - block_f.min()) < 0.20 * abs(block_f.min())
+    # and the default lumped subgrade (Zhai's 65 MN/m per block) is clearly different: the test discriminates
+    rail_d, _, _, _ = _run(_scene())
+    assert abs(rail_d.min() - rail_f.min()) > 0.05 * abs(rail_f.min())
+
+
+def test_fdm_bad_input_named_keys():
+    with pytest.raises(ConfigError) as exc:
+        _scene({"subgrade": "fdm", "sleeper": "fdm"}, ["fdm.sleeper.nu=0.5", "fdm.subgrade.margin_m=50",
+                                                       "fdm.subgrade.layers[0].E_Pa=-1"])
+    keys = {p.key for p in exc.value.problems}
+    assert {"fdm.sleeper.nu", "fdm.subgrade.margin_m", "fdm.subgrade.layers[0].E_Pa"} <= keys
