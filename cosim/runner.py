@@ -71,6 +71,7 @@ class Simulation:
             self.exchanges += dem_ex
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
         fdm_parts, fdm_ex = make_fdm(scene, self.track)
+        self.fdm = fdm_parts[0] if fdm_parts else None
         self.participants += fdm_parts
         self.exchanges += fdm_ex
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
@@ -125,6 +126,16 @@ class Simulation:
             rec.channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
                                                                     "seated value")
             rec.channel("dem/sleeper_displacement_m", (3,), "m", "DEM sleeper displacement from static equilibrium")
+        if self.fdm is not None:
+            n = len(self.track.anchors)
+            rec.channel("fdm/anchor_z_m", (n,), "m", "FDM body displacement where the track is anchored (up +)")
+            rec.channel("fdm/anchor_force_N", (n,), "N", "anchor spring force on the FDM body, mean over the step")
+            rec.write("fdm/anchor_kind", np.array([k for k, _, _ in self.track.anchors.labels], dtype="S"), "-",
+                      "seat (FDM sleeper rail seat), bottom (FDM sleeper bottom, one side) or subgrade (patch)")
+            rec.write("fdm/anchor_sleeper", np.array([j for _, j, _ in self.track.anchors.labels]), "-",
+                      "track sleeper index of each anchor")
+            rec.write("fdm/anchor_side", np.array([r for _, _, r in self.track.anchors.labels]), "-",
+                      "rail / side of each anchor (0 left, 1 right)")
         if self.scene.cfg.coupling.scheme == "implicit":
             rec.channel("coupling/iterations", (), "-", "coupling iterations per step", dtype=np.int32)
             rec.channel("coupling/residual", (), "N", "final coupling residual per step")
@@ -141,6 +152,9 @@ class Simulation:
             row["dem/reaction_change_N"] = d["reaction_change_N"]
             row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
             row["dem/sleeper_displacement_m"] = self.track.dem_sleeper_kinematics()["dem_sleeper_displacement_m"][0]
+        if self.fdm is not None:
+            fo = self.fdm.get_outputs()
+            row["fdm/anchor_z_m"], row["fdm/anchor_force_N"] = fo["anchor_z_m"], fo["anchor_force_N"]
         if self.scene.cfg.coupling.scheme == "implicit":
             row["coupling/iterations"], row["coupling/residual"] = (0, 0.0) if info is None else (info.iterations,
                                                                                                info.residual)
