@@ -1,14 +1,13 @@
 """Run every benchmark (benchmarks/bench_*.py) and collect their markdown into one report.
 
 Usage: python benchmarks/run_all.py [--out runs/bench] [--only track,fdm]
-Each benchmark module exposes ``main(argv) -> str``. The report, with the machine description, is written to
-``<out>/report.md``; copy the figures you keep into docs/performance.md.
+Each benchmark script runs in its own process and prints markdown. The report, with the machine description, is
+written to ``<out>/report.md``; the figures kept are copied into docs/performance.md.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import platform
 import subprocess
@@ -40,25 +39,21 @@ def machine() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default="runs/bench")
-    ap.add_argument("--only", default="", help="comma-separated benchmark names (track, vehicle, fdm, dem)")
+    ap.add_argument("--only", default="", help="comma-separated benchmark names (track, vehicle, fdm, dem, scenes)")
     args = ap.parse_args()
     only = {s for s in args.only.split(",") if s}
     parts = [f"# Benchmark report — {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}", "",
-             f"Machine: {machine()}", "", f"Command: `{' '.join([Path(sys.executable).name, *sys.argv])}`", ""]
+             f"Machine: {machine()}", "", "Command: `make bench` (python benchmarks/run_all.py)", ""]
     for path in sorted(HERE.glob("bench_*.py")):
         name = path.stem.removeprefix("bench_")
         if only and name not in only:
             continue
-        spec = importlib.util.spec_from_file_location(path.stem, path)
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
         print(f"== {name}", flush=True)
         t0 = time.perf_counter()
-        try:
-            text = mod.main([])
-        except SystemExit as exc:  # a benchmark that cannot run here (e.g. no LIGGGHTS) says why
-            text = f"### {name}\n\nnot run: {exc}"
-        parts += [text or "", "", f"_{name}: {time.perf_counter() - t0:.0f} s_", ""]
+        r = subprocess.run([sys.executable, str(path)], capture_output=True, text=True)
+        text = r.stdout if r.returncode == 0 else f"{r.stdout}\n\nFAILED (exit {r.returncode}):\n{r.stderr[-2000:]}"
+        print(text, flush=True)
+        parts += [f"## {name}", "", text, "", f"_{name}: {time.perf_counter() - t0:.0f} s_", ""]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "report.md").write_text("\n".join(parts))
