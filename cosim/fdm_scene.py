@@ -40,6 +40,8 @@ FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and 
         Key("rho_kg_m3", F, 2500.0, "kg/m^3", **POS, doc="density"),
         Key("n_bottom_strips", int, 5, "-", min=1, doc="lateral strips of the bottom face"),
         Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
+        Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
+            doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
     ), doc="FDM concrete sleeper (length = track.sleeper.length_m)"),
     Section("subgrade", (
         Key("width_m", F, 8.0, "m", **POS, doc="block width across the track"),
@@ -54,6 +56,8 @@ FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and 
         Key("interface_k_N_m", F, 6.5e8, "N/m", **POS, doc="ballast block-subgrade interface stiffness"),
         Key("interface_c_Ns_m", F, 0.0, "N s/m", min=0.0, doc="interface damping"),
         Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
+        Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
+            doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
     ), doc="FDM subgrade block under the subgrade: fdm sleepers (viscoelastic sides and bottom)"),
 ))
 
@@ -94,13 +98,13 @@ def _bodies_kwargs(r: dict):
         length_m=r["track"]["sleeper"]["length_m"], width_m=s["width_m"], height_m=s["height_m"],
         spacing_m=s["spacing_m"], E_Pa=s["E_Pa"], nu=s["nu"], rho_kg_m3=s["rho_kg_m3"],
         rail_seat_half_spacing_m=r["track"]["rail"]["half_spacing_m"], n_bottom_strips=s["n_bottom_strips"],
-        alpha_damping_1_s=s["alpha_damping_1_s"], n_sleepers=n_fdm)
+        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm)
     idx = np.flatnonzero(np.array(sub) == "fdm")
     subgrade = None if not len(idx) else dict(
         x_range_m=(idx[0] * a - g["margin_m"], (idx[-1] + 1) * a + g["margin_m"]), width_m=g["width_m"],
         depth_m=g["depth_m"], spacing_m=g["spacing_m"], layers=[dict(x) for x in g["layers"]],
         sleeper_x_m=tuple((idx + 0.5) * a), patch_size_m=(a, g["patch_width_m"]),
-        alpha_damping_1_s=g["alpha_damping_1_s"])
+        alpha_damping_1_s=g["alpha_damping_1_s"], f_max_Hz=g["f_max_Hz"])
     return sleeper, subgrade
 
 

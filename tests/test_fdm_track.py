@@ -83,3 +83,9 @@ def test_fdm_bad_input_named_keys():
                                                        "fdm.subgrade.layers[0].E_Pa=-1"])
     keys = {p.key for p in exc.value.problems}
     assert {"fdm.sleeper.nu", "fdm.subgrade.margin_m", "fdm.subgrade.layers[0].E_Pa"} <= keys
+    # a grid too coarse for the requested frequency: refused with the points per wavelength in the message
+    with pytest.raises(ConfigError) as exc:
+        _scene({"subgrade": "fdm"}, ["fdm.subgrade.f_max_Hz=400"])
+    p = {p.key: p for p in exc.value.problems}
+    assert any(k.startswith("fdm.subgrade.") for k in p)
+    assert "wavelength" in str(exc.value)
