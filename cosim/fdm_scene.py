@@ -270,6 +270,6 @@ def make_fdm(scene, track):
     sub = np.array(scene.zone_of_sleeper("subgrade"))
     strip_y = bodies["fdm_sleeper"].bottom_strip_y_m if "fdm_sleeper" in bodies else np.zeros(1)
     zone = FdmZone(track.anchors, parts, np.flatnonzero(slp == "fdm"), np.flatnonzero(sub == "fdm"), strip_y)
-    ex = [Exchange("track", "anchor_u_m", "fdm", "anchor_u_m"), Exchange("track", "anchor_v_m_s", "fdm", "anchor_v_m_s"),
-          Exchange("fdm", "anchor_z_m", "track", "anchor_z_m"), Exchange("fdm", "anchor_vz_m_s", "track", "anchor_vz_m_s")]
+    ex = [Exchange("track", k, "fdm", k) for k in ("anchor_u_m", "anchor_v_m_s")]
+    ex += [Exchange("fdm", k, "track", k) for k in ("anchor_z_m", "anchor_vz_m_s")]
     return [zone], ex

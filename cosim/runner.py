@@ -16,8 +16,8 @@ import numpy as np
 from .checkpoint import read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
 from .dem_link import MicroRecorder, make_dem
-from .fdm_scene import make_fdm
 from .errors import ConfigError, Problem, StabilityError
+from .fdm_scene import make_fdm
 from .progress import Progress
 from .provenance import metadata
 from .recorder import Recorder
