@@ -30,6 +30,12 @@ LAYER = Section("layer", (
     Key("rho_kg_m3", F, unit="kg/m^3", doc="density", **POS),
 ), doc="a subgrade layer, top to bottom")
 
+_BODY_KEYS = (
+    Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
+    Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
+        doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
+)
+
 FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and subgrade", keys=(
     Section("sleeper", (
         Key("width_m", F, 0.3, "m", **POS, doc="sleeper width along the track"),
@@ -39,9 +45,7 @@ FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and 
         Key("nu", F, 0.2, "-", min=-1.0, max=0.5, min_open=True, max_open=True, doc="Poisson's ratio"),
         Key("rho_kg_m3", F, 2500.0, "kg/m^3", **POS, doc="density"),
         Key("n_bottom_strips", int, 5, "-", min=1, doc="lateral strips of the bottom face"),
-        Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
-        Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
-            doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
+        *_BODY_KEYS,
     ), doc="FDM concrete sleeper (length = track.sleeper.length_m)"),
     Section("subgrade", (
         Key("width_m", F, 8.0, "m", **POS, doc="block width across the track"),
@@ -55,9 +59,7 @@ FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and 
             doc="embankment over natural ground, top to bottom"),
         Key("interface_k_N_m", F, 6.5e8, "N/m", **POS, doc="ballast block-subgrade interface stiffness"),
         Key("interface_c_Ns_m", F, 0.0, "N s/m", min=0.0, doc="interface damping"),
-        Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
-        Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
-            doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
+        *_BODY_KEYS,
     ), doc="FDM subgrade block under the subgrade: fdm sleepers (viscoelastic sides and bottom)"),
 ))
 

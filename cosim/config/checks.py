@@ -58,13 +58,18 @@ def _rail_extent_checks(r):
             out.append(Problem("loads.wheels", f"last wheel {tail:g} m behind",
                                f"all wheels must start on the rails: start_x_m ({x0:g}) minus the largest "
                                f"offset must be >= {lo:g} m"))
-        end = x0 + r["run_length_m"] if r["duration_s"] is None else x0 + r["duration_s"] * r["speed_kmh"] / 3.6
-        if end > hi:
-            out.append(Problem("run_length_m" if r["duration_s"] is None else "duration_s",
-                               r["run_length_m"] if r["duration_s"] is None else r["duration_s"],
-                               f"the leading load would run off the rails (reaches {end:.2f} m, rails end at "
-                               f"{hi:g} m)"))
+        out += _run_end(r, x0, hi, "leading load")
     return out
+
+
+def _run_end(r, x0: float, hi: float, what: str) -> list[Problem]:
+    """The leading load / wheelset must stay on the rails until the end of the run."""
+    by_length = r["duration_s"] is None
+    end = x0 + (r["run_length_m"] if by_length else r["duration_s"] * r["speed_kmh"] / 3.6)
+    if end <= hi:
+        return []
+    return [Problem("run_length_m" if by_length else "duration_s", r["run_length_m" if by_length else "duration_s"],
+                    f"the {what} would run off the rails (reaches {end:.2f} m, rails end at {hi:g} m)")]
 
 
 def _histories(r):
@@ -103,12 +108,7 @@ def _vehicle(r):
         out.append(Problem("vehicle.x_lead0_m", x0, f"all wheelsets must start on the rails ({lo:g} to {hi:g} m); "
                                                     f"the last one is {length:g} m behind the first"))
     if x0 is not None:
-        end = x0 + (r["run_length_m"] if r["duration_s"] is None else r["duration_s"] * r["speed_kmh"] / 3.6)
-        if end > hi:
-            out.append(Problem("run_length_m" if r["duration_s"] is None else "duration_s",
-                               r["run_length_m"] if r["duration_s"] is None else r["duration_s"],
-                               f"the leading wheelset would run off the rails (reaches {end:.2f} m, rails end at "
-                               f"{hi:g} m)"))
+        out += _run_end(r, x0, hi, "leading wheelset")
     return out
 
 
