@@ -5,10 +5,13 @@ spring-dampers (see :class:`cosim.track.assembly.Anchors`): rail seats to the
 FDM sleeper's seat patches (the fastener), ballast blocks to the FDM sleeper's
 bottom strips (the sleeper-ballast spring), ballast blocks to the FDM
 subgrade's top patches (an interface spring-damper). :class:`FdmZone` maps the
-anchors to the bodies' patches (patch-mean vertical motion in, the spring
-forces out, spread with the same weights) and re-evaluates the springs in
-every FDM sub-step. Vertical coupling only: an FDM sleeper moves laterally as
-the rigid sleeper of the lateral subsystem.
+anchors to the bodies' patches (patch-mean motion in, the spring forces out,
+spread with the same weights) and re-evaluates the springs in every FDM
+sub-step. Vertically: fasteners, sleeper-ballast springs and the subgrade
+interface. Laterally (when the scene loads the track laterally): the lateral
+fasteners to the FDM rail seats; the ballast's lateral resistance acts on the
+FDM sleeper's bottom as tangential Winkler springs (its damping is not
+represented).
 """
 
 from __future__ import annotations
@@ -100,7 +103,9 @@ def _bodies_kwargs(r: dict):
         length_m=r["track"]["sleeper"]["length_m"], width_m=s["width_m"], height_m=s["height_m"],
         spacing_m=s["spacing_m"], E_Pa=s["E_Pa"], nu=s["nu"], rho_kg_m3=s["rho_kg_m3"],
         rail_seat_half_spacing_m=r["track"]["rail"]["half_spacing_m"], n_bottom_strips=s["n_bottom_strips"],
-        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm)
+        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm,
+        # the ballast's lateral resistance, smeared over the bottom face (tangential Winkler springs)
+        bottom_kt_Pa_m=r["track"]["sleeper"]["lateral_k_N_m"] / (r["track"]["sleeper"]["length_m"] * s["width_m"]))
     idx = np.flatnonzero(np.array(sub) == "fdm")
     subgrade = None if not len(idx) else dict(
         x_range_m=(idx[0] * a - g["margin_m"], (idx[-1] + 1) * a + g["margin_m"]), width_m=g["width_m"],
@@ -168,18 +173,19 @@ class FdmZone(Participant):
         self.parts = []  # (body, [(group, W)]) with W (n_anchors, n_patches of the group)
         for body, groups in parts:
             entries = []
-            for group, kind in groups:
+            for group, kind, axis in groups:
                 W = np.zeros((self.n, len(body.groups[group])))
                 for i, (kd, j, r) in enumerate(anchors.labels):
                     if kd != kind:
                         continue
-                    if kind == "seat":
+                    if kind in ("seat", "seat_y"):
                         W[i, 2 * ks[j] + r] = 1.0
                     elif kind == "bottom":
                         W[i, ks[j] * ns:(ks[j] + 1) * ns] = side[r]
                     else:
                         W[i, kp[j]] = 1.0
-                entries.append((group, W, _patch_operator(body, group)))
+                if W.any():
+                    entries.append((group, W, _patch_operator(body, group), axis))
             self.parts.append((body, entries))
         self.u, self.v = np.zeros(self.n), np.zeros(self.n)
         self.mean_force = np.zeros(self.n)
@@ -194,9 +200,9 @@ class FdmZone(Participant):
     def _body_ends(self, body, entries):
         """Anchor-end vertical displacement and velocity on one body (patch means through sparse operators)."""
         w, vw = np.zeros(self.n), np.zeros(self.n)
-        for _group, W, (face, P) in entries:
-            w += W @ (P @ body.solver._face_u[face][2].ravel())
-            vw += W @ (P @ body.solver.face_cell_velocity(face)[2].ravel())
+        for _group, W, (face, P), axis in entries:
+            w += W @ (P @ body.solver._face_u[face][axis].ravel())
+            vw += W @ (P @ body.solver.face_cell_velocity(face)[axis].ravel())
         return w, vw
 
     def _advance(self, dt_s):
@@ -207,11 +213,12 @@ class FdmZone(Participant):
             for _ in range(n_sub):
                 w, vw = self._body_ends(body, entries)
                 f = self.k * (self.u - w) + self.c * (self.v - vw)
-                for group, W, _ in entries:
-                    force = np.zeros((W.shape[1], 3))
-                    force[:, 2] = W.T @ f
-                    body.set_forces(group, force)
+                forces = {}
+                for group, W, _, axis in entries:
+                    forces.setdefault(group, np.zeros((W.shape[1], 3)))[:, axis] += W.T @ f
                     total += (W.sum(axis=1) > 0) * f / n_sub
+                for group, force in forces.items():
+                    body.set_forces(group, force)
                 body.solver.step(h)
             self.substeps += n_sub
         self.mean_force = total
@@ -265,9 +272,10 @@ def make_fdm(scene, track):
     bodies = {p.name: p.body for p in build_bodies(r)}
     parts = []
     if "fdm_sleeper" in bodies:
-        parts.append((bodies["fdm_sleeper"], [("rail_seats", "seat"), ("bottom", "bottom")]))
+        parts.append((bodies["fdm_sleeper"], [("rail_seats", "seat", 2), ("rail_seats", "seat_y", 1),
+                                              ("bottom", "bottom", 2)]))
     if "fdm_subgrade" in bodies:
-        parts.append((bodies["fdm_subgrade"], [("sleepers", "subgrade")]))
+        parts.append((bodies["fdm_subgrade"], [("sleepers", "subgrade", 2)]))
     slp = np.array(scene.zone_of_sleeper("sleeper"))
     sub = np.array(scene.zone_of_sleeper("subgrade"))
     strip_y = bodies["fdm_sleeper"].bottom_strip_y_m if "fdm_sleeper" in bodies else np.zeros(1)

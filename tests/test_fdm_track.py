@@ -17,8 +17,10 @@ BASE = {
 }
 
 
-def _scene(core=None, overrides=()):
+def _scene(core=None, overrides=(), lateral_N=0.0):
     raw = {**BASE, "track": {**BASE["track"], "zones": [dict(z) for z in BASE["track"]["zones"]]}}
+    if lateral_N:
+        raw["loads"] = {**BASE["loads"], "wheels": [{**BASE["loads"]["wheels"][0], "lateral_N": lateral_N}]}
     raw["track"]["zones"][1].update(core or {})
     return scene_from_dict(raw, list(overrides))
 
@@ -26,16 +28,18 @@ def _scene(core=None, overrides=()):
 def _run(scene):
     sim = Simulation(scene)
     sim.initialize()
-    rail, block, fdm = [], [], []
+    rail, block, fdm, lat = [], [], [], []
     zone = next((p for p in sim.participants if p.name == "fdm"), None)
     for _ in range(scene.n_steps):
         sim.scheme.step(scene.cfg.dt_s)
         s = sim.probes.sample()
         rail.append(s["rail_z_m"][0])
+        lat.append(s.get("rail_y_m", [0.0])[0])
         block.append(s["ballast_z_m"][0])
         if zone is not None:
             fdm.append((zone.get_outputs()["anchor_z_m"].copy(), zone.get_outputs()["anchor_force_N"].copy()))
     sim.scheme.finalize()
+    sim.lateral_history = np.array(lat)
     return np.array(rail), np.array(block), fdm, sim
 
 
@@ -50,6 +54,22 @@ def test_fdm_sleeper_close_to_rigid_sleeper():
     assert np.isfinite(fdm).all()
     assert abs(fdm.min() - rigid.min()) < 0.05 * abs(rigid.min())
     assert fdm.min() != rigid.min()  # the FDM body is really in the loop
+
+
+def test_fdm_sleeper_lateral_close_to_rigid_sleeper():
+    # 20 kN lateral + 70 kN vertical per rail. Laterally the FDM sleeper hangs on the lateral fasteners (anchored
+    # to its rail-seat patches) and rests on the ballast's lateral resistance, smeared over its bottom face; the
+    # rigid sleeper has the same total spring at its centre. Fastener (30 MN/m) in series with the ballast
+    # (100 MN/m) dominates; the FDM body adds rocking (lateral forces at the top, resistance at the bottom,
+    # ~0.2 m apart), so its peak lateral rail displacement is within 6 % and not identical.
+    rho = 237.0 / (2.5 * 0.3 * 0.2)
+    *_, rigid = _run(_scene(lateral_N=20000.0))
+    *_, fdm = _run(_scene({"sleeper": "fdm"}, [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1"],
+                          lateral_N=20000.0))
+    yr, yf = rigid.lateral_history, fdm.lateral_history
+    assert np.isfinite(yf).all() and yr.max() > 1e-4
+    assert abs(yf.max() - yr.max()) < 0.06 * yr.max()
+    assert yf.max() != yr.max()
 
 
 def test_fdm_subgrade_vs_equivalent_lumped_subgrade():

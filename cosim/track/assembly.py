@@ -139,30 +139,65 @@ def _finish(name, b, lumped, rail_dofs, phi, sleeper_dofs, blocks, ends, layout,
 class Anchors:
     """Spring-dampers from track DOFs to points of external bodies (FDM sleepers, FDM subgrade).
 
-    The spring's stiffness sits in the track's K (implicit on the track side);
-    the external point's motion enters as a load ``k w + c w'``. Attributes
-    are arrays over anchors: ``dofs``, ``k_N_m``, ``c_Ns_m``, and ``labels``
-    ``(kind, sleeper, index)`` with kind ``seat`` (index = rail), ``bottom``
-    (index = side) or ``subgrade`` (index = side).
+    Anchor ``i`` acts on ``u_i = coeffs[i] . u[dofs[i]]`` (one or two track DOFs) against the external point's
+    motion ``w_i`` along axis ``axis[i]`` (1 lateral, 2 vertical): force ``k (u_i - w_i) + c (u_i' - w_i')`` on the
+    external body, its opposite on the track. The stiffness sits in the track's K (implicit on the track side);
+    the external motion enters as a load ``b (k w + c w')``. ``labels`` are ``(kind, sleeper, index)`` with kind
+    ``seat`` (index = rail), ``seat_y`` (lateral fastener, index = rail), ``bottom`` (index = side) or
+    ``subgrade`` (index = side).
     """
 
     dofs: np.ndarray
+    coeffs: np.ndarray
     k_N_m: np.ndarray
     c_Ns_m: np.ndarray
+    axis: np.ndarray
     labels: list
 
     def __len__(self) -> int:
-        return len(self.dofs)
+        return len(self.labels)
+
+    @classmethod
+    def from_list(cls, a: dict) -> Anchors:
+        n = len(a["labels"])
+        return cls(np.array(a["dofs"], dtype=int).reshape(n, 2), np.array(a["coeffs"], dtype=float).reshape(n, 2),
+                   np.array(a["k"], dtype=float), np.array(a["c"], dtype=float), np.array(a["axis"], dtype=int),
+                   a["labels"])
+
+    def track_side(self, u: np.ndarray) -> np.ndarray:
+        """Track-side end ``coeffs . u[dofs]`` of every anchor."""
+        return (self.coeffs * u[self.dofs]).sum(axis=1)
+
+    def add_to(self, b) -> None:
+        """Put the anchor springs into the track matrices."""
+        if len(self):
+            for k_or_c, which in ((self.k_N_m, "K"), (self.c_Ns_m, "C")):
+                bb = self.coeffs[:, :, None] * self.coeffs[:, None, :] * k_or_c[:, None, None]
+                b.add(which, self.dofs, bb)
+
+    def load(self, F: np.ndarray, w: np.ndarray, vw: np.ndarray) -> None:
+        """Add the external points' pull ``b (k w + c w')`` to the load vector."""
+        np.add.at(F, self.dofs, self.coeffs * (self.k_N_m * w + self.c_Ns_m * vw)[:, None])
+
+    @classmethod
+    def concat(cls, parts) -> Anchors:
+        parts = [p for p in parts if p is not None]
+        return cls(np.concatenate([p.dofs for p in parts]).reshape(-1, 2),
+                   np.concatenate([p.coeffs for p in parts]).reshape(-1, 2),
+                   np.concatenate([p.k_N_m for p in parts]), np.concatenate([p.c_Ns_m for p in parts]),
+                   np.concatenate([p.axis for p in parts]).astype(int), [x for p in parts for x in p.labels])
 
 
 def _anchor_list():
-    return {"dofs": [], "k": [], "c": [], "labels": []}
+    return {"dofs": [], "coeffs": [], "k": [], "c": [], "axis": [], "labels": []}
 
 
-def _anchor(a, dof, k, c, label):
-    a["dofs"].append(dof)
+def _anchor(a, dof, k, c, label, axis=2, dof2=None, coeff2=0.0):
+    a["dofs"].append((dof, dof if dof2 is None else dof2))
+    a["coeffs"].append((1.0, coeff2))
     a["k"].append(k)
     a["c"].append(c)
+    a["axis"].append(axis)
     a["labels"].append(label)
 
 
@@ -216,25 +251,27 @@ def build_vertical(layout: Layout, track, ballast_kind: list[str], sleeper_kind:
         pair = ok[:-1] & ok[1:]
         b.spring(np.column_stack([blocks[side, :-1][pair], blocks[side, 1:][pair]]), [1.0, -1.0],
                  bl.shear_k_N_m, bl.shear_c_Ns_m)
-    anc = Anchors(np.array(anchors["dofs"], dtype=int), np.array(anchors["k"], dtype=float),
-                  np.array(anchors["c"], dtype=float), anchors["labels"])
-    b.diagonal("K", anc.dofs, anc.k_N_m)
-    b.diagonal("C", anc.dofs, anc.c_Ns_m)
+    anc = Anchors.from_list(anchors)
+    anc.add_to(b)
     sub = _finish("vertical", b, lumped, rail, sec_v.phi(layout.element_length_m), {"z": zs, "roll": roll},
                   blocks, track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(2)])
     sub.anchors = anc
     return sub
 
 
-def build_lateral(layout: Layout, track, ballast_kind: list[str] | None = None) -> Subsystem:
+def build_lateral(layout: Layout, track, ballast_kind: list[str] | None = None,
+                  sleeper_kind: list[str] | None = None) -> Subsystem:
     """Assemble the lateral–torsional subsystem from the ``track`` config.
 
-    Sleepers with ``ballast: dem`` get no lateral ballast spring (the DEM reaction replaces it).
+    Sleepers with ``ballast: dem`` get no lateral ballast spring (the DEM reaction replaces it). FDM sleepers
+    have no lateral DOF here: the lateral fasteners are anchored to their rail-seat patches (the lateral
+    ballast resistance acts on the FDM body's bottom).
     """
-    start, seat, n = _number(layout, 6, np.ones(layout.n_sleepers, int))
+    rigid = np.array([k == "rigid" for k in (sleeper_kind or ["rigid"] * layout.n_sleepers)])
+    start, seat, n = _number(layout, 6, rigid.astype(int))
     rail = np.stack([np.column_stack([start + 3 * r, start + 3 * r + 1, start + 3 * r + 2]) for r in range(2)])
-    ys = seat
-    b, lumped = SparseBuilder(n), []
+    ys = np.where(rigid, seat, -1)
+    b, lumped, anchors = SparseBuilder(n), [], _anchor_list()
     _, sec_l = rail_sections(track.rail)
     _rail_block(b, layout, rail[:, :, :2], sec_l, lumped)
     rl = track.rail
@@ -246,14 +283,21 @@ def build_lateral(layout: Layout, track, ballast_kind: list[str] | None = None) 
         lumped.append((el, np.diag(mt.sum(axis=1))))
     f, s = track.fastener, track.sleeper
     seat_nodes = layout.seat_node(np.arange(layout.n_sleepers))
+    aa = rl.foot_below_shear_centre_m
     for r in range(2):
         v, ph = rail[r, seat_nodes, 0], rail[r, seat_nodes, 2]
-        b.spring(np.column_stack([v, ys, ph]), [1.0, -1.0, -rl.foot_below_shear_centre_m], f.ky_N_m, f.cy_Ns_m)
+        b.spring(np.column_stack([v[rigid], ys[rigid], ph[rigid]]), [1.0, -1.0, -aa], f.ky_N_m, f.cy_Ns_m)
+        for j in np.flatnonzero(~rigid):
+            _anchor(anchors, v[j], f.ky_N_m, f.cy_Ns_m, ("seat_y", j, r), axis=1, dof2=ph[j], coeff2=-aa)
         b.diagonal("K", ph, f.kz_N_m * rl.pad_half_width_m**2)
         b.diagonal("C", ph, f.cz_Ns_m * rl.pad_half_width_m**2)
-    b.diagonal("M", ys, s.mass_kg)
-    on_ballast = np.array([k != "dem" for k in (ballast_kind or ["lumped"] * layout.n_sleepers)])
+    b.diagonal("M", ys[rigid], s.mass_kg)
+    on_ballast = rigid & np.array([k != "dem" for k in (ballast_kind or ["lumped"] * layout.n_sleepers)])
     b.diagonal("K", ys[on_ballast], s.lateral_k_N_m)
     b.diagonal("C", ys[on_ballast], s.lateral_c_Ns_m)
-    return _finish("lateral", b, lumped, rail, sec_l.phi(layout.element_length_m), {"y": ys}, None,
-                   track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(3)])
+    anc = Anchors.from_list(anchors)
+    anc.add_to(b)
+    sub = _finish("lateral", b, lumped, rail, sec_l.phi(layout.element_length_m), {"y": ys}, None,
+                  track.ends, layout, [rail[r, :, i] for r in range(2) for i in range(3)])
+    sub.anchors = anc
+    return sub

@@ -24,7 +24,7 @@ import scipy.sparse.linalg as spla
 
 from ..integrators import make_integrator
 from ..participant import Participant
-from .assembly import build_lateral, build_vertical
+from .assembly import Anchors, build_lateral, build_vertical
 from .interp import RailPoints
 from .layout import Layout
 
@@ -64,8 +64,9 @@ class TrackParticipant(Participant):
         self.dem_sleepers = np.flatnonzero(np.array(ballast_kind) == "dem")
         self.vertical = build_vertical(self.layout, track, list(ballast_kind), sleeper_kind, subgrade_kind,
                                        interface)
-        self.anchors = self.vertical.anchors
-        self.lateral = build_lateral(self.layout, track, list(ballast_kind)) if lateral else None
+        self.lateral = build_lateral(self.layout, track, list(ballast_kind), sleeper_kind) if lateral else None
+        self.anchors = Anchors.concat([self.vertical.anchors, self.lateral.anchors if lateral else None])
+        self._n_vertical_anchors = len(self.vertical.anchors)
         opts = {"theta": integrator.theta} if integrator.method == "wilson" else {}
         self.integrators = {}
         for sub in self.subsystems:
@@ -80,6 +81,11 @@ class TrackParticipant(Participant):
                         "anchor_z_m": np.zeros(len(self.anchors)), "anchor_vz_m_s": np.zeros(len(self.anchors))}
         self._points = None
         self.neighbour_blocks = self._neighbour_blocks()
+
+    def _anchor_slice(self, sub) -> slice:
+        """Rows of the combined anchor arrays that belong to subsystem ``sub``."""
+        n = self._n_vertical_anchors
+        return slice(0, n) if sub.name == "vertical" else slice(n, None)
 
     def _neighbour_blocks(self) -> np.ndarray:
         """Ballast-block DOFs next to each DEM sleeper, (n_dem, 2 sides, 2 [previous, next]); -1 if none."""
@@ -126,11 +132,11 @@ class TrackParticipant(Participant):
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
             nb = self.neighbour_blocks
             np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
-            a = self.anchors  # external points pull their springs: k w + c w'
-            np.add.at(F, a.dofs, a.k_N_m * self._inputs["anchor_z_m"] + a.c_Ns_m * self._inputs["anchor_vz_m_s"])
         else:  # lateral force at the rail head, hr above the shear centre
             pts.add_forces(F, f[:, 1], moment=-self.hr_m * f[:, 1])
             np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
+        sl = self._anchor_slice(sub)  # external points pull their springs: b (k w + c w')
+        sub.anchors.load(F, self._inputs["anchor_z_m"][sl], self._inputs["anchor_vz_m_s"][sl])
         return F
 
     def _initialize(self):
@@ -157,10 +163,12 @@ class TrackParticipant(Participant):
         else:
             out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(self.contact_rails))
         out.update(self.dem_sleeper_kinematics())
+        u = [s.anchors.track_side(self.integrators[s.name].u) for s in self.subsystems]
+        v = [s.anchors.track_side(self.integrators[s.name].v) for s in self.subsystems]
+        out["anchor_u_m"], out["anchor_v_m_s"] = np.concatenate(u), np.concatenate(v)
         a = self.anchors
-        out["anchor_u_m"], out["anchor_v_m_s"] = V.u[a.dofs], V.v[a.dofs]
-        out["anchor_force_N"] = (a.k_N_m * (V.u[a.dofs] - self._inputs["anchor_z_m"])
-                                 + a.c_Ns_m * (V.v[a.dofs] - self._inputs["anchor_vz_m_s"]))
+        out["anchor_force_N"] = (a.k_N_m * (out["anchor_u_m"] - self._inputs["anchor_z_m"])
+                                 + a.c_Ns_m * (out["anchor_v_m_s"] - self._inputs["anchor_vz_m_s"]))
         return out
 
     def dem_sleeper_kinematics(self) -> dict:
