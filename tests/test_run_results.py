@@ -81,3 +81,27 @@ def test_killed_run_keeps_flushed_rows(tmp_path):
         n = f["time_s"].shape[0]
         assert n >= 200 and n % 50 == 0
         assert np.isfinite(f["observe/rail_z_m"][:n]).all()
+
+
+def test_skip_complete_reruns_only_what_is_missing(tmp_path):
+    # what `make sweep` relies on: a complete file of the same resolved scene is left alone; a different scene
+    # (another speed) or an unfinished file (status 'running', e.g. a killed run) is run again.
+    from click.testing import CliRunner
+
+    from cosim.cli import main
+
+    out = str(tmp_path / "s.h5")
+    args = ["run", "configs/moving_load.yaml", "--out", out, *[a for s in SHORT for a in ("--set", s)]]
+    cli = CliRunner()
+    assert cli.invoke(main, [*args, "--quiet"]).exit_code == 0
+    stamp = os.stat(out).st_mtime_ns
+    r = cli.invoke(main, [*args, "--skip-complete"])
+    assert r.exit_code == 0 and "skipped" in r.output and os.stat(out).st_mtime_ns == stamp
+    r = cli.invoke(main, [*args, "--set", "speed_kmh=250", "--skip-complete", "--quiet"])
+    assert r.exit_code == 0 and os.stat(out).st_mtime_ns != stamp
+    with h5py.File(out, "a") as f:
+        f.attrs["status"] = "running"
+    r = cli.invoke(main, [*args, "--set", "speed_kmh=250", "--skip-complete"])
+    assert r.exit_code == 0 and "skipped" not in r.output
+    with h5py.File(out) as f:
+        assert f.attrs["status"] == "complete"

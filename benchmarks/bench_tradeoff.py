@@ -1,0 +1,116 @@
+"""Benchmark: the speed-accuracy trade, measured in one run.
+
+For each knob a user turns for speed (master time step, elements per sleeper bay, integrator, coupling
+scheme), the wall time per simulated second and the change of the observed peaks against the finest setting
+of the same table. The reference is the finest setting, not an exact solution: the columns show how fast the
+answer stops moving, which is what a user choosing a setting needs.
+
+Usage: python benchmarks/bench_tradeoff.py [--skip-dem]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from cosim.config.scene import load_scene
+from cosim.runner import run
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs"
+
+# moving loads: the leading axle from 22 m across the observation point (35.7 m) to 38 m
+TRACK = ("moving_load.yaml", ["run_length_m=16.0", "outputs.observe=[{name: p, x_m: 35.7, rail: left}]"])
+TRACK_ROWS = [
+    ("dt 4e-4 s", ["dt_s=4e-4"]),
+    ("dt 2e-4 s", ["dt_s=2e-4"]),
+    ("dt 1e-4 s (default)", []),
+    ("dt 5e-5 s", ["dt_s=5e-5"]),
+    ("1 element per bay", ["track.elements_per_bay=1"]),
+    ("4 elements per bay", ["track.elements_per_bay=4"]),
+    ("Newmark (average acceleration)", ["integrator.method=newmark"]),
+    ("Timoshenko rails", ["track.rail.model=timoshenko"]),
+    ("reference: dt 2.5e-5 s, 4 elements per bay", ["dt_s=2.5e-5", "track.elements_per_bay=4"]),
+]
+# the coach over irregularities, 10 m of running
+VEHICLE = ("vehicle_track.yaml", ["run_length_m=10.0"])
+VEHICLE_ROWS = [
+    ("dt 4e-5 s", ["dt_s=4e-5"]),
+    ("dt 2.5e-5 s (default)", []),
+    ("reference: dt 1.25e-5 s", ["dt_s=1.25e-5"]),
+]
+DEM = ("smoke.yaml", [])
+DEM_ROWS = [
+    ("explicit staggered (default)", []),
+    ("implicit, constant mu 0.35, tol 100 N", ["coupling.scheme=implicit"]),
+    ("implicit, Aitken, tol 100 N", ["coupling.scheme=implicit", "coupling.relaxation=aitken"]),
+    ("reference: implicit, Aitken, tol 2 N", ["coupling.scheme=implicit", "coupling.relaxation=aitken",
+                                             "coupling.tolerance_N=2"]),
+]
+
+
+def _track_peaks(f):
+    return {"peak rail deflection": -f["observe/rail_z_m"][:, 0].min(),
+            "peak fastener force": f["observe/fastener_compression_N"][:, 0].max(),
+            "peak rail acceleration": np.abs(f["observe/rail_az_m_s2"][:, 0]).max()}
+
+
+def _vehicle_peaks(f):
+    w = f["load/wheel_load_N"][:, 0]
+    return {"wheel-0 load max": w.max(), "wheel-0 load min": w.min(), "wheel-0 load std": w.std()}
+
+
+def _dem_peaks(f):
+    out = {"DEM seat peak deflection": -f["observe/rail_z_m"][:, 0].min(),
+           "peak ballast reaction change": np.abs(f["dem/reaction_change_N"][:, 2]).max()}
+    if "coupling/iterations" in f:
+        out["mean iterations"] = f["coupling/iterations"][1:].mean()
+    return out
+
+
+def _table(title, scene_file, base, rows, peaks, workdir):
+    results = []
+    for label, ov in rows:
+        scene = load_scene(CONFIGS / scene_file, [*base, *ov])
+        out = Path(workdir) / f"{len(results)}.h5"
+        t0 = time.perf_counter()
+        s = run(scene, out, progress=False)
+        wall = time.perf_counter() - t0
+        with h5py.File(out) as f:
+            results.append((label, wall / s.simulated_s, peaks(f)))
+        print(f"  {label}: {wall:.1f} s", flush=True)
+    ref = results[-1][2]
+    keys = [k for k in ref if k != "mean iterations"]
+    head = "| setting | wall s per simulated s | " + " | ".join(f"{k} (change)" for k in keys)
+    extra = "mean iterations" in ref or any("mean iterations" in r[2] for r in results)
+    lines = [f"### {title}", "", head + (" | iterations/step |" if extra else " |"),
+             "|---" * (2 + len(keys) + extra) + "|"]
+    for label, ratio, p in results:
+        cells = [f"{p[k]:.4g} ({100 * (p[k] - ref[k]) / abs(ref[k]):+.2f} %)" for k in keys]
+        it = [f"{p['mean iterations']:.2f}" if "mean iterations" in p else "1"] if extra else []
+        lines.append(f"| {label} | {ratio:.1f} | " + " | ".join(cells + it) + " |")
+    return lines
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-dem", action="store_true", help="leave out the LIGGGHTS table")
+    args = ap.parse_args()
+    lines = ["Changes are relative to the last (reference) row of each table; all rows of a table ran in this "
+             "process, one after the other.", ""]
+    with tempfile.TemporaryDirectory() as d:
+        lines += _table("Track under moving loads (132 m, 300 km/h, observation at core sleeper 10)", *TRACK,
+                        TRACK_ROWS, _track_peaks, d) + [""]
+        lines += _table("Coach on the lumped track, German low irregularities, 300 km/h, 10 m", *VEHICLE,
+                        VEHICLE_ROWS, _vehicle_peaks, d) + [""]
+        if not args.skip_dem:
+            lines += _table("CI smoke scene: DEM coupling scheme (real LIGGGHTS)", *DEM, DEM_ROWS, _dem_peaks, d)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
