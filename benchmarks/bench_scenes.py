@@ -31,14 +31,17 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as d:
         for label, cfg, ov in SCENES:
             scene = load_scene(ROOT / "configs" / cfg, ov)
-            t0 = time.perf_counter()
-            s = run(scene, Path(d) / f"{cfg}.h5", progress=False)
-            wall = time.perf_counter() - t0
-            # set-up cost: the same scene for one step
+            # set-up cost: the same scene for two steps, run first so that a DEM bed is prepared (and cached)
+            # before either timing; the first-ever preparation is reported by bench_dem / docs/dem.md
+            run(load_scene(ROOT / "configs" / cfg, [*ov, f"duration_s={2 * scene.cfg.dt_s}"]),
+                Path(d) / f"{cfg}.warm.h5", progress=False)
             t1 = time.perf_counter()
             run(load_scene(ROOT / "configs" / cfg, [*ov, f"duration_s={2 * scene.cfg.dt_s}"]),
                 Path(d) / f"{cfg}.setup.h5", progress=False)
             setup = time.perf_counter() - t1
+            t0 = time.perf_counter()
+            s = run(scene, Path(d) / f"{cfg}.h5", progress=False)
+            wall = time.perf_counter() - t0
             step_wall = max(wall - setup, 1e-9)
             lines.append(f"| {label} | {s.simulated_s:.3f} | {setup:.1f} | {step_wall:.1f} | "
                          f"{step_wall / s.simulated_s:.1f} |")

@@ -20,6 +20,9 @@ from .assembly import N_DOF, WHEELSETS
 
 PSI = PHI = 0.5
 SPIN_DOFS = np.array(WHEELSETS) + 3
+#: lateral and yaw DOFs of the car body, the bogies (y, yaw) and the wheelsets (y, yaw)
+LATERAL_DOFS = np.concatenate([np.array([0, 6, 12]) + 1, np.array([0, 6, 12]) + 5, np.array(WHEELSETS),
+                               np.array(WHEELSETS) + 4])
 ZERO_RAIL = {k: np.zeros(8) for k in ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")}
 
 
@@ -34,7 +37,10 @@ def static_equilibrium(model, t_s: float = 0.0, rail=None, q0=None, tol_n: float
                        max_iter: int = 30) -> np.ndarray:
     """Solve ``F(q, 0) = 0`` for the 34 non-spin DOFs (spin angles stay 0).
 
-    Newton's method from a rigid-body guess that follows the rails; if it fails,
+    Newton's method from a rigid-body guess that follows the rails. If it fails (a profile table's
+    piecewise-linear geometry, with flat stretches and contact-point jumps, on an irregular track), the
+    vertical equilibrium is solved with the lateral and yaw DOFs left on the rails' line: the small lateral
+    imbalance then settles dynamically on the approach (the paper's left transition zone). Last resort:
     the rail position (incl. irregularity) is ramped up in steps (continuation).
 
     Raises
@@ -48,6 +54,10 @@ def static_equilibrium(model, t_s: float = 0.0, rail=None, q0=None, tol_n: float
         return _newton(model, q, t_s, rail, tol_n, max_iter)
     except (RuntimeError, np.linalg.LinAlgError):
         pass
+    try:  # piecewise-linear profile tables: vertical equilibrium with the lateral DOFs on the rails' line
+        return _newton(model, q, t_s, rail, tol_n, max_iter, fixed=LATERAL_DOFS)
+    except (RuntimeError, np.linalg.LinAlgError):
+        pass
     q = model.nominal_state()
     for scale in np.linspace(0.1, 1.0, 10):
         model.rail_scale = scale
@@ -58,8 +68,8 @@ def static_equilibrium(model, t_s: float = 0.0, rail=None, q0=None, tol_n: float
     return q
 
 
-def _newton(model, q, t_s, rail, tol_n, max_iter):
-    free = np.setdiff1d(np.arange(N_DOF), SPIN_DOFS)
+def _newton(model, q, t_s, rail, tol_n, max_iter, fixed=()):
+    free = np.setdiff1d(np.arange(N_DOF), np.concatenate([SPIN_DOFS, np.asarray(fixed, int)]))
     q = q.copy()
     v0 = np.zeros(N_DOF)
     for _ in range(max_iter):
@@ -67,8 +77,18 @@ def _newton(model, q, t_s, rail, tol_n, max_iter):
         if np.max(np.abs(f)) < tol_n:
             return q
         kt, _ = linearise(model, q, t_s, rail, eps_v=None)
-        q[free] += np.linalg.solve(kt[np.ix_(free, free)], f)
+        q[free] += _newton_step(kt[np.ix_(free, free)], f)
     raise RuntimeError(f"static equilibrium not found: residual {np.max(np.abs(f)):.3g} N after {max_iter} steps")
+
+
+def _newton_step(kt, f):
+    """``kt^-1 f``; the minimum-norm step when ``kt`` is singular (a profile-table tread whose contact angle
+    does not change with the lateral shift gives the vehicle no static lateral stiffness: any lateral
+    position in that range is an equilibrium, and the step leaves it unchanged)."""
+    try:
+        return np.linalg.solve(kt, f)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(kt, f, rcond=1e-12)[0]
 
 
 def follow_rails(model, t_s, rail) -> np.ndarray:

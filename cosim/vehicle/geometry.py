@@ -10,7 +10,12 @@ contact) to
     contact angle (positive for a normal tread contact: the contact normal on the
     left wheel leans toward the track centre);
 ``flange_N``
-    an extra lateral force on the wheel, N (only the conical model's flange spring).
+    an extra lateral force on the wheel, N (only the conical model's flange spring);
+``lift_m`` (method :meth:`lift_m`)
+    how far the wheel centre must rise to keep touching the rail, m. Equal to
+    ``dr`` for a cone on a flat rail top; for real profiles it is the change of
+    the minimum wheel-rail gap, which stays continuous where the contact point
+    jumps (two-point contact) while ``dr`` jumps.
 
 The right wheel uses the mirror image: its functions are evaluated at ``-y_right``.
 """
@@ -50,6 +55,10 @@ class ConicalGeometry:
         flange = -self.k_flange * np.maximum(y_m - self.gap, 0.0)
         return dr, delta, flange
 
+    def lift_m(self, y_m: np.ndarray) -> np.ndarray:
+        """Wheel-centre rise at offsets ``y_m``: ``lambda y`` (the cone's radius change)."""
+        return self.conicity * np.asarray(y_m, float)
+
 
 class TableGeometry:
     """Tabulated geometry (from :mod:`cosim.vehicle.profiles`), linearly interpolated.
@@ -58,12 +67,15 @@ class TableGeometry:
     ----------
     y_m, dr_m, delta_rad : ndarray
         Increasing offsets and the left wheel's radius increase and contact angle.
+    lift_m : ndarray, optional
+        Wheel-centre rise (from the minimum gap); ``dr_m`` if not given.
     """
 
-    def __init__(self, y_m, dr_m, delta_rad):
+    def __init__(self, y_m, dr_m, delta_rad, lift_m=None):
         self.y_m = np.asarray(y_m, float)
         self.dr_m = np.asarray(dr_m, float)
         self.delta_rad = np.asarray(delta_rad, float)
+        self.lift = self.dr_m if lift_m is None else np.asarray(lift_m, float)
 
     def evaluate(self, y_m: np.ndarray):
         """Return ``(dr_m, delta_rad, flange_N)`` at offsets ``y_m`` (flange force is 0)."""
@@ -72,6 +84,11 @@ class TableGeometry:
         dr = np.interp(flat, self.y_m, self.dr_m).reshape(y.shape)
         delta = np.interp(flat, self.y_m, self.delta_rad).reshape(y.shape)
         return dr, delta, np.zeros_like(y)
+
+    def lift_m(self, y_m: np.ndarray) -> np.ndarray:
+        """Wheel-centre rise at offsets ``y_m``, interpolated."""
+        y = np.asarray(y_m, float)
+        return np.interp(y.ravel(), self.y_m, self.lift).reshape(y.shape)
 
     def equivalent_conicity(self, amplitude_m: float) -> float:
         """Harmonic linearisation of ``dr_L - dr_R`` at wheelset amplitude ``amplitude_m``."""

@@ -7,7 +7,7 @@ PLUS the irregularity there.  Contact on wheel ``(j, s)`` with side sign
 ``yl = s y_rel`` (toward the wheel's own flange):
 
 * rolling radius ``r = r0 + dr(yl)``, contact angle ``delta(yl)`` (geometry object);
-* vertical interpenetration ``dz = z_rail - (z_w + s a phi_w - dr)``, normal
+* vertical interpenetration ``dz = z_rail - (z_w + s a phi_w - lift)`` (``lift`` = ``dr`` on a cone), normal
   compression ``dz cos(delta)``, Hertz ``N = (compression / G)^1.5`` (0 if < 0);
 * normal on the wheel ``n = (0, -s sin delta, cos delta)``, lateral tangent
   ``t = (0, cos delta, s sin delta)``;
@@ -190,7 +190,7 @@ class VehicleModel:
         dr, delta, flange = self.geometry.evaluate(s * y_rel)
         cd, sd = np.cos(delta), np.sin(delta)
         r = p.wheel_radius_m + dr
-        comp = np.maximum((zr - kin_q[8:16] + dr) * cd, 0.0)
+        comp = np.maximum((zr - kin_q[8:16] + self.geometry.lift_m(s * y_rel)) * cd, 0.0)
         nrm = comp * np.sqrt(comp) * self._hertz_c
         yd, phid, betad, psid = kin_v[:8], kin_v[8:16], kin_v[16:24], kin_v[24:]
         xi_x = -dr / p.wheel_radius_m - (self.ry8 * psid + r * betad) / vel

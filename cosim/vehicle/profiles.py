@@ -75,6 +75,52 @@ def chn60_rail_mm(n: int = 4001, crown_half_width_mm: float = 10.0, corner_start
     return np.concatenate([-s[:0:-1], s]), np.concatenate([z[:0:-1], z])
 
 
+#: S1002 wheel profile (EN 13715 / UIC 510-2), standard coordinates: ``s`` in mm from the taping line, POSITIVE
+#: OUTWARD (field side), ``F(s)`` in mm DOWNWARD from the taping line (the flange tip is at F = 28 mm).
+#: Sections from the field side inward: (s_low, s_high, kind, coefficients); polynomials give
+#: ``F = sum c_i s^i``; arcs ``(a, r, c, sign)`` give ``F = a + sign * sqrt(r^2 - (s + c)^2)``.
+_S1002_SECTIONS = (
+    (32.15796, 60.0, "poly", (1.364323640, -0.066666667)),
+    (-26.0, 32.15796, "poly", (0.0, -3.358537058e-02, 1.565681624e-03, -2.810427944e-05, 5.844240864e-08,
+                               -1.562379023e-08, 5.309217349e-15, -5.957839843e-12, 2.646656573e-13)),
+    (-35.0, -26.0, "poly", (-4.320221063e+03, -1.038384026e+03, -1.065501873e+02, -6.051367875,
+                            -2.054332446e-01, -4.169739389e-03, -4.687195829e-05, -2.252755540e-07)),
+    (-38.426669071, -35.0, "arc", (16.446, 13.0, 26.210665, -1.0)),
+    (-39.764473993, -38.426669071, "poly", (-93.576667419, -2.747477419)),
+    (-49.662510381, -39.764473993, "arc", (8.834924130, 20.0, 58.558326413, 1.0)),
+    (-62.764705882, -49.662510381, "arc", (16.0, 12.0, 55.0, 1.0)),
+    (-70.0, -62.764705882, "arc", (9.519259302, 20.5, 49.5, 1.0)),
+)
+
+
+def s1002_depth_mm(s_mm) -> np.ndarray:
+    """Depth ``F(s)`` of the S1002 wheel profile below its taping line, mm (EN 13715 sections A-H).
+
+    ``s_mm`` from the taping line, positive outward, within [-70, 60] mm (NaN outside).
+    """
+    s = np.asarray(s_mm, dtype=float)
+    out = np.full(s.shape, np.nan)
+    for lo, hi, kind, c in _S1002_SECTIONS:
+        on = (s >= lo) & (s <= hi) & np.isnan(out)
+        if kind == "poly":
+            out[on] = np.polynomial.polynomial.polyval(s[on], c)
+        else:
+            a, r, cc, sign = c
+            out[on] = a + sign * np.sqrt(np.maximum(r**2 - (s[on] + cc) ** 2, 0.0))
+    return out
+
+
+def s1002_wheel_mm(n: int = 2601) -> tuple[np.ndarray, np.ndarray]:
+    """The S1002 wheel in this module's convention: ``(y, z)`` mm, ``y`` outward, ``z = -F`` up."""
+    y = np.linspace(-70.0, 60.0, n)
+    return y, -s1002_depth_mm(y)
+
+
+def wheel_profile_mm(name_or_file: str) -> tuple[np.ndarray, np.ndarray]:
+    """A built-in wheel profile by name (``'s1002'``) or a profile file."""
+    return s1002_wheel_mm() if name_or_file == "s1002" else read_profile(name_or_file)
+
+
 @dataclass(frozen=True)
 class ProfileTable:
     """Contact-geometry table and the centred contact quantities.
@@ -108,19 +154,17 @@ def contact_table(wheel_mm, rail_mm, wheel_radius_m: float, gauge_mm: float = 14
     grid = np.arange(ry.min(), ry.max(), grid_mm)
     z_rail = np.interp(grid, ry, rz)
     slope = np.gradient(wz, wy)
-    yc = np.empty(shifts.size)
-    zw_c = np.empty(shifts.size)
-    dl = np.empty(shifts.size)
+    yc, zw_c, dl, g_min = (np.empty(shifts.size) for _ in range(4))
     for k, s in enumerate(shifts):
         local = grid - y_tape - s
         inside = (local >= wy[0]) & (local <= wy[-1])
         gap = np.where(inside, np.interp(local, wy, wz) - z_rail, np.inf)
         i = int(np.argmin(gap))
-        yc[k], zw_c[k] = grid[i], np.interp(local[i], wy, wz)
+        yc[k], zw_c[k], g_min[k] = grid[i], np.interp(local[i], wy, wz), gap[i]
         dl[k] = np.arctan(np.interp(local[i], wy, slope))
     r = wheel_radius_m - zw_c * 1e-3
     i0 = int(np.argmin(np.abs(shifts)))
-    geom = TableGeometry(shifts * 1e-3, r - r[i0], dl)
+    geom = TableGeometry(shifts * 1e-3, r - r[i0], dl, lift_m=-(g_min - g_min[i0]) * 1e-3)
     return ProfileTable(geom, float(r[i0]), float(yc[i0] * 1e-3), float(dl[i0]), yc * 1e-3)
 
 

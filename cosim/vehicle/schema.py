@@ -58,8 +58,12 @@ VEHICLE_SECTION = Section("vehicle", doc="38-DOF high-speed coach", keys=(
     Key("x_lead0_m", float, 30.0, unit="m", doc="position of the leading wheelset at t = 0"),
     Key("contact_geometry", str, "conical", choices=("conical", "table"),
         doc="conical (equivalent conicity) or table (precomputed from wheel and rail profiles)"),
-    Key("wheel_profile_file", str, None, nullable=True,
-        doc="wheel profile (y z in mm, see cosim.vehicle.profiles); required for contact_geometry table"),
+    Key("wheel_profile", str, "s1002",
+        doc="'s1002' (EN 13715, built from its published sections) or a wheel profile file (y z in mm, "
+            "see cosim.vehicle.profiles); used by contact_geometry table"),
+    Key("back_to_back_mm", float, None, unit="mm", nullable=True, min=1300.0, max=1400.0,
+        doc="wheelset back-to-back distance; null: 1360 for s1002 (UIC wheelsets), 1353 for a profile file "
+            "(Chinese wheelsets, LMA)"),
     Key("rail_profile", str, "chn60", doc="'chn60' (built from its arcs) or a rail profile file (y z in mm)"),
     Key("rail_cant", float, 0.025, min=0.0, max=0.1, doc="rail inclination (1:40 = 0.025)"),
     Key("saturation", bool, True, doc="Shen-Hedrick-Elkins creep saturation"),
@@ -138,10 +142,9 @@ def validate_vehicle_section(data: Mapping, track_length_m: float | None = None,
         if track_length_m is not None and isinstance(length, (int, float)) and length >= track_length_m:
             problems.append(Problem("vehicle.parameters.vehicle_length_m", length,
                                     f"a vehicle shorter than the track ({track_length_m} m)"))
-    if data["contact_geometry"] == "table":
-        wf = data.get("wheel_profile_file")
-        if not (isinstance(wf, str) and Path(wf).is_file()):
-            problems.append(Problem("vehicle.wheel_profile_file", wf, "an existing wheel profile file"))
+    wp = data.get("wheel_profile", "s1002")
+    if wp != "s1002" and not (isinstance(wp, str) and Path(wp).is_file()):
+        problems.append(Problem("vehicle.wheel_profile", wp, "'s1002' or an existing wheel profile file"))
     rp = data.get("rail_profile")
     if rp != "chn60" and not (isinstance(rp, str) and Path(rp).is_file()):
         problems.append(Problem("vehicle.rail_profile", rp, "'chn60' or an existing rail profile file"))
@@ -196,8 +199,8 @@ def build_vehicle(data: Mapping, speed_kmh: float, irregularity=None, name: str 
         g_fun = hertz_g_worn if data["hertz_tread"] == "worn" else hertz_g_conical
         params = params.replace(hertz_G_m_N23=g_fun(params.wheel_radius_m))
     if data["contact_geometry"] == "table":
-        params, geometry = table_geometry(params, data["wheel_profile_file"], data["rail_profile"],
-                                          data["rail_cant"])
+        params, geometry = table_geometry(params, data["wheel_profile"], data["rail_profile"],
+                                          data["rail_cant"], data["back_to_back_mm"])
     if irregularity is None:
         irregularity = build_irregularity(data.get("irregularity"))
     return VehicleParticipant(params, speed_kmh, irregularity, x_lead0_m=data["x_lead0_m"],
@@ -205,13 +208,20 @@ def build_vehicle(data: Mapping, speed_kmh: float, irregularity=None, name: str 
                               name=name)
 
 
-def table_geometry(params, wheel_profile_file: str, rail_profile: str = "chn60", cant: float = 0.025):
+def table_geometry(params, wheel_profile: str = "s1002", rail_profile: str = "chn60", cant: float = 0.025,
+                   back_to_back_mm: float | None = None):
     """Contact table from profiles; returns ``(params, geometry)`` with the centred rolling radius,
-    contact distance and contact angle of the table copied into the parameters."""
-    from .profiles import chn60_rail_mm, contact_table, read_profile
+    contact distance and contact angle of the table copied into the parameters.
+
+    ``wheel_profile``/``rail_profile``: built-in names (``'s1002'``, ``'chn60'``) or profile files;
+    ``back_to_back_mm`` None picks 1360 mm for S1002 and 1353 mm otherwise.
+    """
+    from .profiles import chn60_rail_mm, contact_table, read_profile, wheel_profile_mm
 
     rail = chn60_rail_mm() if rail_profile == "chn60" else read_profile(rail_profile)
-    table = contact_table(read_profile(wheel_profile_file), rail, params.wheel_radius_m, cant=cant)
+    b2b = back_to_back_mm or (1360.0 if wheel_profile == "s1002" else 1353.0)
+    table = contact_table(wheel_profile_mm(wheel_profile), rail, params.wheel_radius_m, cant=cant,
+                          back_to_back_mm=b2b)
     params = params.replace(wheel_radius_m=table.rolling_radius_centred_m,
                             half_contact_distance_m=table.half_contact_distance_m,
                             contact_angle_rad=table.contact_angle_centred_rad)
