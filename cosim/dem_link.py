@@ -1,7 +1,8 @@
 """The rail-fastener-sleeper coupling module (paper §2.2): the track's DEM sleeper on the LIGGGHTS bed.
 
-The master integrates the sleeper; its displacement, rotation, velocity and
-spin go to the DEM mesh; the ballast reaction (its change from the seated
+The master integrates the sleeper (the track's rigid sleeper, or an FDM
+sleeper through :mod:`cosim.fdm_support`); its displacement, rotation,
+velocity and spin go to the DEM mesh; the ballast reaction (its change from the seated
 state, mean over the step) comes back as an external force on the sleeper.
 Microscopic measures the worker computes at ``dem.micro_every_steps`` are
 recorded under ``micro/``.
@@ -37,8 +38,9 @@ def make_dem(scene, run_dir: str | Path):
 
     params = proxy_params(scene.resolved["dem"], scene.cfg.seed, run_dir, scene.cfg.track.sleeper_spacing_m)
     dem = DemParticipant("dem", params)
-    ex = [Exchange("track", a, "dem", b) for a, b in TO_DEM]
-    back = [Exchange("dem", a, "track", b) for a, b in FROM_DEM]
+    sleeper = kinematics_source(scene)
+    ex = [Exchange(sleeper, a, "dem", b) for a, b in TO_DEM]
+    back = [Exchange("dem", a, sleeper, b) for a, b in FROM_DEM]
     parts = [dem]
     if scene.cfg.dem.block_coupling:
         bal = scene.cfg.track.ballast
@@ -51,6 +53,13 @@ def make_dem(scene, run_dir: str | Path):
                Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
                Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
     return parts, ex + back, back
+
+
+def kinematics_source(scene) -> str:
+    """Participant that owns the DEM sleeper: ``"track"`` (rigid sleeper) or ``"fdm"`` (FDM sleeper)."""
+    kinds = [s for s, b in zip(scene.zone_of_sleeper("sleeper"), scene.zone_of_sleeper("ballast"), strict=True)
+             if b == "dem"]
+    return "fdm" if "fdm" in kinds else "track"
 
 
 class MicroRecorder:

@@ -9,9 +9,9 @@ anchors to the bodies' patches (patch-mean motion in, the spring forces out,
 spread with the same weights) and re-evaluates the springs in every FDM
 sub-step. Vertically: fasteners, sleeper-ballast springs and the subgrade
 interface. Laterally (when the scene loads the track laterally): the lateral
-fasteners to the FDM rail seats; the ballast's lateral resistance acts on the
-FDM sleeper's bottom as tangential Winkler springs (its damping is not
-represented).
+fasteners to the FDM rail seats. The lateral ballast resistance under lumped
+FDM sleepers and the DEM bed under an FDM sleeper act on the bottom strips
+through :class:`cosim.fdm_support.SleeperBottom`.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 from .config.schema import Key, ListOf, Section
 from .coupling import Exchange
 from .errors import ConfigError, Problem
+from .fdm_support import DEM_KINEMATICS, SleeperBottom
 from .participant import Participant
 
 F = float
@@ -103,9 +104,7 @@ def _bodies_kwargs(r: dict):
         length_m=r["track"]["sleeper"]["length_m"], width_m=s["width_m"], height_m=s["height_m"],
         spacing_m=s["spacing_m"], E_Pa=s["E_Pa"], nu=s["nu"], rho_kg_m3=s["rho_kg_m3"],
         rail_seat_half_spacing_m=r["track"]["rail"]["half_spacing_m"], n_bottom_strips=s["n_bottom_strips"],
-        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm,
-        # the ballast's lateral resistance, smeared over the bottom face (tangential Winkler springs)
-        bottom_kt_Pa_m=r["track"]["sleeper"]["lateral_k_N_m"] / (r["track"]["sleeper"]["length_m"] * s["width_m"]))
+        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm)
     idx = np.flatnonzero(np.array(sub) == "fdm")
     subgrade = None if not len(idx) else dict(
         x_range_m=(idx[0] * a - g["margin_m"], (idx[-1] + 1) * a + g["margin_m"]), width_m=g["width_m"],
@@ -157,11 +156,12 @@ class FdmZone(Participant):
         Lateral centres of the FDM sleeper's bottom strips.
     """
 
-    input_names = ("anchor_u_m", "anchor_v_m_s")
-    output_names = ("anchor_z_m", "anchor_vz_m_s", "anchor_force_N")
+    input_names = ("anchor_u_m", "anchor_v_m_s", "dem_reaction_N", "dem_reaction_torque_Nm")
+    output_names = ("anchor_z_m", "anchor_vz_m_s", "anchor_force_N", *DEM_KINEMATICS)
 
-    def __init__(self, anchors, parts, fdm_sleepers, fdm_subgrade, strip_y_m, name="fdm"):
+    def __init__(self, anchors, parts, fdm_sleepers, fdm_subgrade, strip_y_m, bottom=None, name="fdm"):
         super().__init__(name)
+        self.bottom = bottom
         self.k, self.c = anchors.k_N_m, anchors.c_Ns_m
         self.n = len(anchors)
         ks = {j: i for i, j in enumerate(fdm_sleepers)}
@@ -196,6 +196,8 @@ class FdmZone(Participant):
             self.u = np.array(inputs["anchor_u_m"], dtype=float)
         if "anchor_v_m_s" in inputs:
             self.v = np.array(inputs["anchor_v_m_s"], dtype=float)
+        if self.bottom is not None:
+            self.bottom.set_reaction(inputs.get("dem_reaction_N"), inputs.get("dem_reaction_torque_Nm"))
 
     def _body_ends(self, body, entries):
         """Anchor-end vertical displacement and velocity on one body (patch means through sparse operators)."""
@@ -217,6 +219,9 @@ class FdmZone(Participant):
                 for group, W, _, axis in entries:
                     forces.setdefault(group, np.zeros((W.shape[1], 3)))[:, axis] += W.T @ f
                     total += (W.sum(axis=1) > 0) * f / n_sub
+                if self.bottom is not None and body is self.bottom.body:
+                    bf = self.bottom.forces()
+                    forces["bottom"] = forces.get("bottom", 0.0) + bf
                 for group, force in forces.items():
                     body.set_forces(group, force)
                 body.solver.step(h)
@@ -228,13 +233,17 @@ class FdmZone(Participant):
         for body, entries in self.parts:
             a, b = self._body_ends(body, entries)
             w, vw = w + a, vw + b
-        return {"anchor_z_m": w, "anchor_vz_m_s": vw, "anchor_force_N": self.mean_force.copy()}
+        out = {"anchor_z_m": w, "anchor_vz_m_s": vw, "anchor_force_N": self.mean_force.copy()}
+        if self.bottom is not None and self.bottom.n_dem:
+            out.update(self.bottom.kinematics())
+        return out
 
     def _save_state(self):
         return [body.solver.save_state() for body, _ in self.parts], self.u.copy(), self.v.copy()
 
     def _restore_state(self, state):
-        bodies, self.u, self.v = state
+        bodies, u, v = state
+        self.u, self.v = u.copy(), v.copy()
         for (body, _), st in zip(self.parts, bodies, strict=True):
             body.solver.restore_state(st)
 
@@ -279,7 +288,14 @@ def make_fdm(scene, track):
     slp = np.array(scene.zone_of_sleeper("sleeper"))
     sub = np.array(scene.zone_of_sleeper("subgrade"))
     strip_y = bodies["fdm_sleeper"].bottom_strip_y_m if "fdm_sleeper" in bodies else np.zeros(1)
-    zone = FdmZone(track.anchors, parts, np.flatnonzero(slp == "fdm"), np.flatnonzero(sub == "fdm"), strip_y)
+    bottom = None
+    if "fdm_sleeper" in bodies:
+        ts = scene.cfg.track.sleeper
+        on_dem = np.array(scene.zone_of_sleeper("ballast"))[slp == "fdm"] == "dem"
+        bottom = SleeperBottom(bodies["fdm_sleeper"], on_dem, strip_y, ts.lateral_k_N_m, ts.lateral_c_Ns_m,
+                               r["fdm"]["sleeper"]["height_m"])
+    zone = FdmZone(track.anchors, parts, np.flatnonzero(slp == "fdm"), np.flatnonzero(sub == "fdm"), strip_y,
+                   bottom)
     ex = [Exchange("track", k, "fdm", k) for k in ("anchor_u_m", "anchor_v_m_s")]
     ex += [Exchange("fdm", k, "track", k) for k in ("anchor_z_m", "anchor_vz_m_s")]
     return [zone], ex

@@ -15,7 +15,7 @@ import numpy as np
 
 from .checkpoint import read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
-from .dem_link import MicroRecorder, make_dem
+from .dem_link import MicroRecorder, kinematics_source, make_dem
 from .errors import ConfigError, Problem, StabilityError
 from .fdm_scene import make_fdm
 from .progress import Progress
@@ -72,10 +72,13 @@ class Simulation:
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
         fdm_parts, fdm_ex = make_fdm(scene, self.track)
         self.fdm = fdm_parts[0] if fdm_parts else None
-        self.participants += fdm_parts
+        if dem_parts and kinematics_source(scene) == "fdm":  # the FDM sleeper moves the DEM mesh: it goes first
+            self.participants[2:2] = fdm_parts
+        else:
+            self.participants += fdm_parts
         self.exchanges += fdm_ex
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
-                                  init_order=[p.name for p in self.participants[2:]])
+                                  init_order=[p.name for p in dem_parts + fdm_parts])
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
 
@@ -151,7 +154,9 @@ class Simulation:
             d = self.dem.get_outputs()
             row["dem/reaction_change_N"] = d["reaction_change_N"]
             row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
-            row["dem/sleeper_displacement_m"] = self.track.dem_sleeper_kinematics()["dem_sleeper_displacement_m"][0]
+            owner = self.fdm.get_outputs() if kinematics_source(self.scene) == "fdm" else \
+                self.track.dem_sleeper_kinematics()
+            row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
         if self.fdm is not None:
             fo = self.fdm.get_outputs()
             row["fdm/anchor_z_m"], row["fdm/anchor_force_N"] = fo["anchor_z_m"], fo["anchor_force_N"]

@@ -164,3 +164,26 @@ def test_implicit_residual_below_tolerance_aitken_faster(tmp_path):
         assert res.max() <= 2.0
         means[relax] = it.mean()
     assert means["aitken"] < means["constant"]
+
+
+def test_fdm_sleeper_on_dem_vs_rigid_sleeper(smoke, tmp_path):
+    # The smoke scene with the DEM sleeper as an FDM concrete body of the rigid sleeper's mass. The DEM mesh is
+    # rigid, so it follows the FDM sleeper's bottom rigid-body motion and the reaction is spread over its bottom
+    # strips (cosim.fdm_support). On the soft DEM bed (~1.5 MN/m secant) the sleeper's settlement (~1.3 mm)
+    # dwarfs its bending (~0.01 mm under 35 kN per seat), so the DEM-seat rail deflection, the sleeper
+    # settlement and the peak ballast reaction change must agree with the rigid-sleeper run within 2 %; they
+    # must not be identical (the FDM body is in the loop). Measured: rail 0.18 %, reaction 0.03 %.
+    rigid_out, _ = smoke
+    rho = 237.0 / (2.6 * 0.3 * 0.2)
+    out = tmp_path / "fdm.h5"
+    run(load_scene(SMOKE, ["track.zones[1].sleeper=fdm", f"fdm.sleeper.rho_kg_m3={rho}"]), out, progress=False)
+    with h5py.File(rigid_out) as a, h5py.File(out) as b:
+        assert b.attrs["status"] == "complete"
+        for name, col in (("observe/rail_z_m", 0), ("dem/sleeper_displacement_m", 2)):
+            ra, rb = a[name][:, col], b[name][:, col]
+            assert np.isfinite(rb).all()
+            assert abs(rb.min() - ra.min()) < 0.02 * abs(ra.min()), name
+            assert rb.min() != ra.min()
+        fa, fb = a["dem/reaction_change_N"][:, 2], b["dem/reaction_change_N"][:, 2]
+        assert fa.max() > 1e3 and abs(fb.max() - fa.max()) < 0.02 * fa.max()
+        assert "fdm/anchor_z_m" in b

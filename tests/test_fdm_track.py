@@ -17,6 +17,13 @@ BASE = {
 }
 
 
+# The FDM sleepers of these tests use a coarse 0.1 m grid (speed). A 2.5 m sleeper then has 25 cells across, and
+# the 0.16 m rail-seat patch (cells whose centres lie inside) covers 2 of them; a 2.6 m sleeper (26 cells) puts
+# only 1 cell under each seat, whose local compliance adds ~7 % to the rail deflection. The default 0.05 m grid
+# covers 3 cells either way.
+COARSE = ["track.sleeper.length_m=2.5"]
+
+
 def _scene(core=None, overrides=(), lateral_N=0.0):
     raw = {**BASE, "track": {**BASE["track"], "zones": [dict(z) for z in BASE["track"]["zones"]]}}
     if lateral_N:
@@ -50,7 +57,8 @@ def test_fdm_sleeper_close_to_rigid_sleeper():
     # roll feels that). Peak rail displacement within 5 %.
     rho = 237.0 / (2.5 * 0.3 * 0.2)
     rigid, _, _, _ = _run(_scene())
-    fdm, _, _, _ = _run(_scene({"sleeper": "fdm"}, [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1"]))
+    fdm, _, _, _ = _run(_scene({"sleeper": "fdm"},
+                               [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1", *COARSE]))
     assert np.isfinite(fdm).all()
     assert abs(fdm.min() - rigid.min()) < 0.05 * abs(rigid.min())
     assert fdm.min() != rigid.min()  # the FDM body is really in the loop
@@ -58,13 +66,14 @@ def test_fdm_sleeper_close_to_rigid_sleeper():
 
 def test_fdm_sleeper_lateral_close_to_rigid_sleeper():
     # 20 kN lateral + 70 kN vertical per rail. Laterally the FDM sleeper hangs on the lateral fasteners (anchored
-    # to its rail-seat patches) and rests on the ballast's lateral resistance, smeared over its bottom face; the
-    # rigid sleeper has the same total spring at its centre. Fastener (30 MN/m) in series with the ballast
-    # (100 MN/m) dominates; the FDM body adds rocking (lateral forces at the top, resistance at the bottom,
-    # ~0.2 m apart), so its peak lateral rail displacement is within 6 % and not identical.
+    # to its rail-seat patches) and rests on the ballast's lateral resistance, shared by its bottom strips as
+    # spring-dampers to the ground; the rigid sleeper has the same total spring at its centre. Fastener
+    # (30 MN/m) in series with the ballast (100 MN/m) dominates; the FDM body adds rocking (lateral forces at the
+    # top, resistance at the bottom, ~0.2 m apart), so its peak lateral rail displacement is within 6 % and not
+    # identical (measured 2.9 %).
     rho = 237.0 / (2.5 * 0.3 * 0.2)
     *_, rigid = _run(_scene(lateral_N=20000.0))
-    *_, fdm = _run(_scene({"sleeper": "fdm"}, [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1"],
+    *_, fdm = _run(_scene({"sleeper": "fdm"}, [f"fdm.sleeper.rho_kg_m3={rho}", "fdm.sleeper.spacing_m=0.1", *COARSE],
                           lateral_N=20000.0))
     yr, yf = rigid.lateral_history, fdm.lateral_history
     assert np.isfinite(yf).all() and yr.max() > 1e-4
@@ -109,3 +118,14 @@ def test_fdm_bad_input_named_keys():
     p = {p.key: p for p in exc.value.problems}
     assert any(k.startswith("fdm.subgrade.") for k in p)
     assert "wavelength" in str(exc.value)
+
+
+def test_fdm_sleeper_on_dem_inconsistent_input_named():
+    # an FDM sleeper on the DEM bed must match the bed's rigid sleeper mesh, and block coupling needs the rigid
+    # DEM sleeper: each problem names its key (validation only, no LIGGGHTS needed)
+    with pytest.raises(ConfigError) as exc:
+        _scene({"sleeper": "fdm", "ballast": "dem", "sleepers": 1},
+               ["track.zones[0].sleepers=15", "track.zones[2].sleepers=16", "fdm.sleeper.height_m=0.25",
+                "dem.block_coupling=true"])
+    keys = {p.key for p in exc.value.problems}
+    assert {"fdm.sleeper.height_m", "dem.block_coupling"} <= keys

@@ -132,7 +132,7 @@ def _dem(r):
                            "at most one DEM-supported sleeper per scene in this build (a zone of 1 sleeper)"))
     fdm_dem = [i for i, z in enumerate(zones) if z["ballast"] == "dem" and z["sleeper"] == "fdm"]
     for i in fdm_dem:
-        out.append(Problem(f"track.zones[{i}].sleeper", "fdm", "rigid under ballast: dem in this build"))
+        out += _fdm_on_dem(r, i)
     if n_dem and r.get("dem"):
         from ..dem.schema import bed_params
         from ..errors import ConfigError
@@ -141,6 +141,26 @@ def _dem(r):
             bed_params(r["dem"], r["seed"]).validate()
         except ConfigError as exc:
             out += exc.problems
+    return out
+
+
+def _fdm_on_dem(r, i):
+    """An FDM sleeper on the DEM bed: the bed's (rigid) sleeper mesh must have the FDM sleeper's size, and
+    the block coupling needs the track's rigid DEM sleeper."""
+    from ..dem.params import BedParams
+    from ..dem.schema import bed_params
+
+    out = []
+    d, s = r.get("dem") or {}, (r.get("fdm") or {}).get("sleeper") or {}
+    bed = bed_params(d, r["seed"]) if d else BedParams()
+    for key, mine, theirs in (("fdm.sleeper.width_m", s.get("width_m"), bed.sleeper_width_m),
+                              ("fdm.sleeper.height_m", s.get("height_m"), bed.sleeper_height_m),
+                              ("track.sleeper.length_m", r["track"]["sleeper"]["length_m"], bed.sleeper_length_m)):
+        if mine is not None and abs(mine - theirs) > 1e-3:
+            out.append(Problem(key, mine, f"{theirs} m, the DEM bed's sleeper mesh (FDM sleeper on ballast: dem)"))
+    if d.get("block_coupling"):
+        out.append(Problem("dem.block_coupling", True, f"false with sleeper: fdm on ballast: dem "
+                                                        f"(track.zones[{i}]) in this build"))
     return out
 
 

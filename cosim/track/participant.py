@@ -61,7 +61,9 @@ class TrackParticipant(Participant):
         self.layout = Layout(len(ballast_kind), track.sleeper_spacing_m, track.elements_per_bay)
         self.track_cfg = track
         self.contact_rails = np.asarray(contact_rails, dtype=int)
-        self.dem_sleepers = np.flatnonzero(np.array(ballast_kind) == "dem")
+        rigid = np.array([k == "rigid" for k in (sleeper_kind or ["rigid"] * len(ballast_kind))])
+        # DEM-supported RIGID sleepers (an FDM sleeper on DEM is driven by the FDM zone, cosim.fdm_support)
+        self.dem_sleepers = np.flatnonzero((np.array(ballast_kind) == "dem") & rigid)
         self.vertical = build_vertical(self.layout, track, list(ballast_kind), sleeper_kind, subgrade_kind,
                                        interface)
         self.lateral = build_lateral(self.layout, track, list(ballast_kind), sleeper_kind) if lateral else None
