@@ -9,7 +9,9 @@ Reports particle-steps/s of (a) ``/usr/bin/liggghts`` running its own input scri
 (b) :class:`DemParticipant` driven by a master loop (wall time of all ``advance``
 calls, i.e. LIGGGHTS + bridge + master), in interleaved rounds (best and worst of each:
 the machine is shared). Also the round-trip latency of an empty
-exchange and the cost of ``save_state``/``restore_state``.
+exchange and the cost of ``save_state``/``restore_state``, and the coupled throughput with the worker on
+1 vs 2 MPI ranks (``dem.ranks``, LIGGGHTS' domain decomposition) on the same bed
+(``--ranks-only`` runs only that comparison).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import shutil
 import subprocess
 import tempfile
 import time
@@ -92,6 +95,44 @@ def checkpoint_cost(p: DemParticipant, n: int = 10) -> tuple[float, float]:
     return float(np.median(save)), float(np.median(restore))
 
 
+def ranks_comparison(bed: BedParams, cache: Path, exchanges: int, substeps: int, rounds: int,
+                     ranks: tuple[int, ...] = (1, 2)) -> dict[str, float]:
+    """Coupled particle-steps/s per worker rank count, rank counts interleaved over ``rounds``.
+
+    Returns ``coupled_pss_<N>ranks_best|worst`` (wall time of the master loop) and
+    ``liggghts_pss_<N>ranks_best|worst`` (the worker's own ``run`` time) for each N in ``ranks``; empty if
+    ``mpirun`` is missing. Best and worst, because the machine may be shared.
+    """
+    if shutil.which("mpirun") is None:
+        return {}
+    walls: dict[int, list[float]] = {n: [] for n in ranks}
+    runs: dict[int, list[float]] = {n: [] for n in ranks}
+    natoms = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(rounds):
+            for n in ranks:
+                p = DemParticipant("dem", DemProxyParams(bed=bed, run_dir=str(Path(tmp) / f"r{n}_{i}"),
+                                                         cache_dir=str(cache), ranks=n))
+                p.initialize()
+                natoms = p.handshake["natoms"]
+                wall, _, run = coupled(p, exchanges, substeps)
+                p.finalize()
+                walls[n].append(wall)
+                runs[n].append(run)
+    steps = exchanges * substeps
+    res: dict[str, float] = {"ranks_natoms": natoms, "ranks_steps": steps}
+    for n in ranks:
+        for name, times in (("coupled", walls[n]), ("liggghts", runs[n])):
+            res[f"{name}_pss_{n}ranks_best"] = natoms * steps / min(times)
+            res[f"{name}_pss_{n}ranks_worst"] = natoms * steps / max(times)
+    return res
+
+
+def _print(res: dict) -> None:
+    for k, v in res.items():
+        print(f"{k:42s} {v:.4g}" if isinstance(v, float) else f"{k:42s} {v}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scale", type=float, default=1.6, help="grading size scale (1 = special grade)")
@@ -100,9 +141,16 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3, help="interleaved standalone/coupled rounds")
     ap.add_argument("--cache", default=None, help="bed cache dir (default ~/.cache/cosim/beds)")
     ap.add_argument("--json", default=None, help="write the figures to this file")
+    ap.add_argument("--ranks-only", action="store_true", help="only the 1- vs 2-rank worker comparison")
     a = ap.parse_args()
     bed = replace(BedParams(), size_scale=a.scale)
     cache = Path(a.cache) if a.cache else default_cache_dir()
+    if a.ranks_only:
+        res = ranks_comparison(bed, cache, a.exchanges, a.substeps, a.rounds)
+        _print(res)
+        if a.json:
+            Path(a.json).write_text(json.dumps(res, indent=1))
+        return
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         p = DemParticipant("dem", DemProxyParams(bed=bed, run_dir=str(work / "run"), cache_dir=str(cache)))
@@ -136,9 +184,9 @@ def main() -> None:
         "coupled_wall_per_simulated_s": wall / (steps * p.dem_dt_s),
         "empty_roundtrip_median_s": float(np.median(lat)), "empty_roundtrip_p99_s": float(np.percentile(lat, 99)),
         "save_state_median_s": save_s, "restore_state_median_s": restore_s,
+        **ranks_comparison(bed, cache, a.exchanges, a.substeps, a.rounds),
     }
-    for k, v in res.items():
-        print(f"{k:42s} {v:.4g}" if isinstance(v, float) else f"{k:42s} {v}")
+    _print(res)
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=1))
 

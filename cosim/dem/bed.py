@@ -45,7 +45,7 @@ def prepare_bed(lmp, bed: BedParams, cache_dir: Path, workdir: Path) -> dict:
     """Return the metadata of the prepared bed, preparing and caching it if needed."""
     cache_dir, workdir = Path(cache_dir), Path(workdir)
     restart, meta_path = cache_paths(bed, cache_dir)
-    if restart.exists() and meta_path.exists():
+    if lmp.comm.bcast_flag(restart.exists() and meta_path.exists()):  # all ranks follow rank 0's view
         meta = json.loads(meta_path.read_text())
         return {**meta, "cached": True}
     cache_dir.mkdir(parents=True, exist_ok=True)
@@ -68,14 +68,15 @@ def prepare_bed(lmp, bed: BedParams, cache_dir: Path, workdir: Path) -> dict:
     lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])  # coupled runs start at step 0
     lmp.command(f"write_restart {tmp}")
     meta = _meta(lmp, bed, center, time.perf_counter() - t0)
-    meta_path.write_text(json.dumps(meta, indent=1))
-    os.replace(tmp, restart)
+    if lmp.rank == 0:  # LIGGGHTS' rank 0 wrote the restart (under its own pid's name)
+        meta_path.write_text(json.dumps(meta, indent=1))
+        os.replace(tmp, restart)
     return {**meta, "cached": False}
 
 
 def _meta(lmp, bed: BedParams, center: np.ndarray, wall_s: float) -> dict:
-    mass = lmp.atom_array("rmass", 1)
-    x, r = lmp.atom_array("x", 3), lmp.atom_array("radius", 1)
+    mass = lmp.all_atoms("rmass", 1)
+    x, r = lmp.all_atoms("x", 3), lmp.all_atoms("radius", 1)
     return {
         "key": bed.cache_key(), "natoms": lmp.get_natoms(), "mass_kg": float(mass.sum()),
         "dt_s": bed.dem_dt(), "dt_limit_s": bed.dt_limit_s(),
@@ -92,7 +93,7 @@ def _run(lmp, n: int, pre: bool) -> None:
 
 
 def _max_speed(lmp) -> float:
-    v = lmp.atom_array("v", 3)
+    v = lmp.all_atoms("v", 3)
     return float(np.sqrt((v * v).sum(axis=1)).max()) if len(v) else 0.0
 
 
@@ -128,7 +129,7 @@ def _lift(lmp, var: str, height_m: float, dt: float) -> None:
 
 
 def _top_z(lmp, x_range=None, y_half=None) -> float:
-    x, r = lmp.atom_array("x", 3), lmp.atom_array("radius", 1)
+    x, r = lmp.all_atoms("x", 3), lmp.all_atoms("radius", 1)
     sel = np.ones(len(x), bool)
     if x_range is not None:
         sel &= (x[:, 0] > x_range[0]) & (x[:, 0] < x_range[1]) & (np.abs(x[:, 1]) < y_half)

@@ -18,13 +18,16 @@ import click
               help="Per-run secret required on every request; mandatory for non-loopback binds.")
 @click.option("--parent-pid", type=int, default=None,
               help="Exit when this process (the spawning master) is gone.")
-def dem_worker(bind: str, log: str, workdir: str | None, token: str | None, parent_pid: int | None) -> None:
+@click.option("--ranks", type=click.IntRange(1), default=1, show_default=True,
+              help="MPI ranks; > 1 needs mpirun -np RANKS (LIGGGHTS' own domain decomposition).")
+def dem_worker(bind: str, log: str, workdir: str | None, token: str | None, parent_pid: int | None,
+               ranks: int) -> None:
     """Run one LIGGGHTS instance behind the DEM bridge socket."""
     from ..errors import CosimError
     from .worker import run_worker
 
     try:
-        run_worker(bind, log, workdir or Path(log).resolve().parent, token, parent_pid)
+        run_worker(bind, log, workdir or Path(log).resolve().parent, token, parent_pid, ranks)
     except CosimError as exc:
         click.echo(f"dem-worker: {exc}", err=True)
         sys.stderr.flush()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import os
 import secrets
+import shutil
 import signal
 import subprocess
 import sys
@@ -17,6 +18,7 @@ from .lammps import last_error_line
 from .transport import Client, check_bind, ipc_address
 
 POLL_SLICE_S = 0.05
+MPIRUN_TERM_WAIT_S = 3.0
 
 
 class DemClient:
@@ -36,10 +38,12 @@ class DemClient:
         Worker's LIGGGHTS log (connect mode: where to look for ``ERROR:`` lines).
     timeout_s : float
         Longest wait for a reply before the worker is declared hung.
+    ranks : int
+        MPI ranks of a spawned worker; > 1 runs it under ``mpirun -np ranks`` (see :func:`mpirun_prefix`).
     """
 
     def __init__(self, run_dir, address: str | None = None, connect: str | None = None,
-                 token: str | None = None, log_path=None, timeout_s: float = 120.0):
+                 token: str | None = None, log_path=None, timeout_s: float = 120.0, ranks: int = 1):
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.address = connect or address or ipc_address(self.run_dir)
@@ -51,6 +55,7 @@ class DemClient:
         self._ids = itertools.count(1)
         self.broken: str | None = None
         self.last_latency_s = 0.0
+        self.ranks = int(ranks)
         if self.spawned:
             self._spawn()
         self.sock = Client(self.address)
@@ -65,6 +70,8 @@ class DemClient:
         cmd = [sys.executable, "-m", "cosim.dem.cli", "--bind", self.address, "--log", str(self.log_path),
                "--workdir", str(self.run_dir / "dem_work"), "--parent-pid", str(os.getpid())]
         env = dict(os.environ)
+        if self.ranks > 1:
+            cmd = [*mpirun_prefix(self.ranks, env), *cmd, "--ranks", str(self.ranks)]
         if self.token:
             env["COSIM_DEM_TOKEN"] = self.token
         self.stderr_path = self.run_dir / "dem_worker.stderr"
@@ -122,7 +129,8 @@ class DemClient:
     def _stderr_tail(self) -> str | None:
         path = getattr(self, "stderr_path", None)
         try:
-            lines = [ln for ln in Path(path).read_text(errors="replace").splitlines() if ln.strip()]
+            text = Path(path).read_text(errors="replace")
+            lines = [ln for ln in text.splitlines() if ln.strip().strip("-")]  # mpirun frames its notes in ----
         except (OSError, TypeError):
             return None
         return lines[-1] if lines else None
@@ -139,12 +147,43 @@ class DemClient:
             self.broken = "closed"
         if self.proc is not None and self.proc.poll() is None:
             if self.broken != "closed":  # died or hung: do not wait for it
-                self.proc.kill()
+                self._kill()
             try:
                 self.proc.wait(timeout_s)
             except subprocess.TimeoutExpired:
-                self.proc.kill()
+                self._kill()
                 self.proc.wait()
+
+    def _kill(self) -> None:
+        """SIGKILL the worker; under mpirun SIGTERM first (mpirun forwards it and reaps its ranks)."""
+        if self.ranks > 1:
+            self.proc.terminate()
+            try:
+                self.proc.wait(MPIRUN_TERM_WAIT_S)
+                return
+            except subprocess.TimeoutExpired:
+                pass
+        self.proc.kill()
+
+
+def mpirun_prefix(ranks: int, env: dict) -> list[str]:
+    """``mpirun -np ranks ...`` for a spawned worker; sets the OpenMPI root variables in ``env`` as root.
+
+    ``--oversubscribe`` allows more ranks than cores; ``--bind-to none`` lets the ranks share the cores
+    with the master; ``mpi_yield_when_idle`` makes ranks waiting in ``MPI_Bcast`` yield the CPU.
+
+    Raises
+    ------
+    DemWorkerError
+        If ``mpirun`` is not on ``PATH``.
+    """
+    exe = shutil.which(env.get("COSIM_MPIRUN", "mpirun"), path=env.get("PATH"))
+    if exe is None:
+        raise DemWorkerError(f"dem.ranks = {ranks} needs mpirun (OpenMPI), which is not on PATH: install it "
+                             "with apt-get install -y openmpi-bin, or set dem.ranks: 1")
+    if os.geteuid() == 0:
+        env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    return [exe, "-np", str(ranks), "--oversubscribe", "--bind-to", "none", "--mca", "mpi_yield_when_idle", "1"]
 
 
 def _describe_rc(rc: int) -> str:

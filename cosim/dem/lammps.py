@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DemWorkerError
+from .mpi import SerialComm
 
 LIB_NAMES = ("libliggghts.so.3", "libliggghts.so")
 INSTALL_HINT = "install it with: apt-get install -y liggghts libliggghts-dev"
@@ -48,6 +49,8 @@ def load_library(names: tuple[str, ...] = LIB_NAMES) -> ctypes.CDLL:
     vp, cp = ctypes.c_void_p, ctypes.c_char_p
     lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(cp), ctypes.POINTER(vp)]
     lib.lammps_open_no_mpi.restype = None
+    lib.lammps_open.argtypes = [ctypes.c_int, ctypes.POINTER(cp), vp, ctypes.POINTER(vp)]
+    lib.lammps_open.restype = None
     lib.lammps_close.argtypes = [vp]
     lib.lammps_file.argtypes = [vp, cp]
     lib.lammps_command.argtypes = [vp, cp]
@@ -87,16 +90,31 @@ class Lammps:
     Parameters
     ----------
     log_path : str or Path
-        LIGGGHTS log file (errors are written there only).
+        LIGGGHTS log file (errors are written there only; under MPI by rank 0).
+    comm : SerialComm or MpiComm, optional
+        With an MPI communicator (``comm.handle`` set, MPI already initialised) the instance is opened
+        with ``lammps_open`` on it and LIGGGHTS decomposes the domain over its ranks; otherwise
+        ``lammps_open_no_mpi``.
+
+    Notes
+    -----
+    Under decomposition every rank must call the collective methods (commands, ``gather_atoms``,
+    :meth:`all_atoms`) in the same order; :meth:`atom_array` and :meth:`fix_atom_array` are views of the
+    rank's own atoms only.
     """
 
-    def __init__(self, log_path: str | Path):
+    def __init__(self, log_path: str | Path, comm=None):
         self.lib = load_library()
         self.log_path = Path(log_path)
+        self.comm = comm if comm is not None else SerialComm()
+        self.rank, self.nprocs = self.comm.rank, self.comm.size
         args = [b"liggghts", b"-screen", b"/dev/null", b"-log", str(self.log_path).encode(), b"-nocite"]
         argv = (ctypes.c_char_p * len(args))(*args)
         self._h = ctypes.c_void_p()
-        self.lib.lammps_open_no_mpi(len(args), argv, ctypes.byref(self._h))
+        if self.comm.handle is not None:
+            self.lib.lammps_open(len(args), argv, comm.handle, ctypes.byref(self._h))
+        else:
+            self.lib.lammps_open_no_mpi(len(args), argv, ctypes.byref(self._h))
         self._version: str | None = None
 
     @property
@@ -206,12 +224,36 @@ class Lammps:
         """Global number of atoms."""
         return int(self.lib.lammps_get_natoms(self._h))
 
-    def gather_atoms(self, name: str, count: int) -> np.ndarray:
-        """Gather a per-atom double quantity ordered by atom ID, shape (natoms, count)."""
+    def gather_atoms(self, name: str, count: int, dtype=np.float64) -> np.ndarray:
+        """Gather a per-atom quantity ordered by atom ID, shape (natoms, count) (collective).
+
+        ``dtype`` ``np.int32`` gathers an ``int`` quantity (``id``, ``image``, ``type``).
+        """
         n = self.get_natoms()
-        out = np.zeros(n * count)
-        self.lib.lammps_gather_atoms(self._h, name.encode(), 1, count, out.ctypes.data)
+        out = np.zeros(n * count, dtype=dtype)
+        kind = 0 if dtype == np.int32 else 1
+        self.lib.lammps_gather_atoms(self._h, name.encode(), kind, count, out.ctypes.data)
         return out.reshape(n, count)
+
+    def all_atoms(self, name: str, ncols: int, dtype=np.float64) -> np.ndarray:
+        """Per-atom array of ALL atoms, same shapes as :meth:`atom_array` (collective under MPI).
+
+        Serial: the zero-copy view of the local atoms (LIGGGHTS' local order). Decomposed: gathered by
+        atom ID on every rank. Arrays from this method share one atom order within a mode; use
+        :meth:`set_fix_atom_array` to write values given in that order.
+        """
+        if self.nprocs == 1:
+            return self.atom_array(name, ncols, dtype)
+        out = self.gather_atoms(name, ncols, dtype)
+        return out if ncols > 1 else out[:, 0]
+
+    def set_fix_atom_array(self, fix_id: str, values: np.ndarray) -> None:
+        """Write a per-atom fix array from ``values`` in :meth:`all_atoms` order (each rank its own atoms)."""
+        dest = self.fix_atom_array(fix_id, values.shape[1])
+        if self.nprocs == 1:
+            dest[:] = values
+        elif len(dest):
+            dest[:] = values[self.atom_array("id", 1, np.int32) - 1]  # gathered order is by ID (1-based)
 
     def scatter_atoms(self, name: str, values: np.ndarray) -> None:
         """Scatter a per-atom double quantity ordered by atom ID, shape (natoms, count)."""

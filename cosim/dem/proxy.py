@@ -22,6 +22,8 @@ from .bed import default_cache_dir
 from .client import DemClient
 from .params import BedParams
 
+MAX_RANKS = 64
+
 
 @dataclass(frozen=True)
 class DemProxyParams:
@@ -48,6 +50,7 @@ class DemProxyParams:
     micro_snapshots: bool = False
     vtk_dir: str | None = None
     keep_checkpoints: int = 8
+    ranks: int = 1
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` with every problem (bed included)."""
@@ -60,6 +63,8 @@ class DemProxyParams:
             problems.append(Problem("dem.n_groups", self.n_groups, "an integer >= 1"))
         if self.timeout_s <= 0:
             problems.append(Problem("dem.timeout_s", self.timeout_s, "a number > 0"))
+        if not 1 <= self.ranks <= MAX_RANKS:
+            problems.append(Problem("dem.ranks", self.ranks, f"an integer in 1..{MAX_RANKS}"))
         if self.keep_checkpoints < 1:
             problems.append(Problem("dem.keep_checkpoints", self.keep_checkpoints, ">= 1"))
         if problems:
@@ -125,7 +130,7 @@ class DemParticipant(Participant):
         p = self.params
         run = Path(p.run_dir)
         self.client = DemClient(run, address=p.address, connect=p.connect, token=p.token,
-                                log_path=p.log_path, timeout_s=p.timeout_s)
+                                log_path=p.log_path, timeout_s=p.timeout_s, ranks=p.ranks)
         self.handshake, _ = self._req("hello", timeout_s=60.0)
         cache = p.cache_dir or str(default_cache_dir())
         self.bed_meta, _ = self._req("prepare", {"bed": asdict(p.bed), "cache_dir": cache},

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ..config.schema import Key, Section
 from .params import BedParams, paper_bed, smoke_bed
-from .proxy import DemProxyParams
+from .proxy import MAX_RANKS, DemProxyParams
 
 F = float
 POS = {"min": 0.0, "min_open": True}
@@ -43,7 +43,9 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("micro_every_steps", int, 0, "-", min=0, doc="microscopic measures every N master steps (0 = off)"),
     Key("micro_snapshots", bool, False, doc="with particle positions/velocities snapshots"),
     Key("vtk", bool, False, doc="write VTK files of particles at each micro step"),
-    Key("ranks", int, 1, "-", min=1, max=1, doc="MPI ranks of the worker (only 1 in this build)"),
+    Key("ranks", int, 1, "-", min=1, max=MAX_RANKS,
+        doc="MPI ranks of the worker: > 1 runs it under mpirun -np N with LIGGGHTS' domain decomposition "
+            "(needs OpenMPI's mpirun; pays only for large beds on many cores, docs/dem.md)"),
 ))
 
 
@@ -68,7 +70,8 @@ def proxy_params(d: dict, seed: int, run_dir: str | Path, sleeper_spacing_m: flo
                           address=address, connect=d["connect"], token=d["token"],
                           log_path=str(run_dir / "liggghts.log"), timeout_s=d["timeout_s"],
                           prepare_timeout_s=d["prepare_timeout_s"], micro_interval_steps=d["micro_every_steps"],
-                          micro_snapshots=d["micro_snapshots"], vtk_dir=str(run_dir / "vtk") if d["vtk"] else None)
+                          micro_snapshots=d["micro_snapshots"], vtk_dir=str(run_dir / "vtk") if d["vtk"] else None,
+                          ranks=d["ranks"])
 
 
 def _free_port() -> int:

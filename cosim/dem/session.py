@@ -44,7 +44,7 @@ class CouplingSession:
         self.pre = True
         restart, _ = cache_paths(bed, Path(cache_dir))
         self._load(restart)
-        x, m = lmp.atom_array("x", 3), lmp.atom_array("rmass", 1)
+        x, m = lmp.all_atoms("x", 3), lmp.all_atoms("rmass", 1)
         self.edges = grp.equal_mass_edges(x[:, 1].copy(), m.copy(), self.n_groups)
         self.wall_mesh_id = None
 
@@ -105,10 +105,10 @@ class CouplingSession:
         v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
         for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=False):
             lmp.command(f"variable cmd_{name} equal {val:.17g}")
-        x = lmp.atom_array("x", 3)
+        x = lmp.all_atoms("x", 3)
         g = grp.assign(x[:, 1], self.edges)
         bmask = grp.boundary_mask(x, 0.0, self.bed.length_m, self.layer_m)
-        lmp.fix_atom_array("fext", 3)[:] = grp.per_atom_forces(g, bmask, np.asarray(group_force, float))
+        lmp.set_fix_atom_array("fext", grp.per_atom_forces(g, bmask, np.asarray(group_force, float)))
         t0 = time.perf_counter()
         lmp.command(f"run {n} pre {'yes' if self.pre else 'no'} post no")
         self.run_wall_s = time.perf_counter() - t0
@@ -122,12 +122,12 @@ class CouplingSession:
     def group_outputs(self) -> dict[str, np.ndarray]:
         """Group centroid/velocity/acceleration with the current (regrouped) membership."""
         lmp = self.lmp
-        x, v, f = lmp.atom_array("x", 3), lmp.atom_array("v", 3), lmp.atom_array("f", 3)
-        m = lmp.atom_array("rmass", 1)
+        x, v, f = lmp.all_atoms("x", 3), lmp.all_atoms("v", 3), lmp.all_atoms("f", 3)
+        m = lmp.all_atoms("rmass", 1)
         g = grp.assign(x[:, 1], self.edges)
         xu = x.copy()
         if self.bed.lengthwise == "periodic":
-            xu[:, 0] = grp.unwrapped_x(x, lmp.atom_array("image", 1, np.int32), self.bed.length_m)
+            xu[:, 0] = grp.unwrapped_x(x, lmp.all_atoms("image", 1, np.int32), self.bed.length_m)
         out = grp.group_stats(g, self.n_groups, m, xu, v, f)
         out["group_count"] = np.bincount(g, minlength=self.n_groups).astype(float)
         return out
@@ -144,13 +144,30 @@ class CouplingSession:
 
     # ------------------------------------------------------------ micro
     def contacts(self) -> tuple[np.ndarray, np.ndarray]:
-        """Pair contact rows and the sleeper's wall-contact rows."""
+        """Pair contact rows and the sleeper's wall-contact rows.
+
+        Decomposed: each rank holds only its own rows, so they are written by LIGGGHTS (``write_dump
+        local``, gathered by rank 0) and read back; only rank 0's rows are complete, the other ranks
+        get empty arrays (their replies are not sent).
+        """
         lmp = self.lmp
-        pairs = _local_rows(lmp, "pgl", "npg", "apg", 9)
-        walls = _local_rows(lmp, "wgl", "nwg", "awg", 12)
+        if lmp.nprocs > 1:
+            pairs, walls = self._dumped_contacts()
+        else:
+            pairs = _local_rows(lmp, "pgl", "npg", "apg", 9)
+            walls = _local_rows(lmp, "wgl", "nwg", "awg", 12)
         if len(walls):
             walls = walls[walls[:, 6] == walls[:, 6].max()]  # the last mesh of the wall fix: S
         return pairs, walls
+
+    def _dumped_contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pair and wall rows of all ranks through ``write_dump local`` files (complete on rank 0)."""
+        files = [(self.workdir / f"contacts_{cid}.txt", cid, ncols) for cid, ncols in (("pgl", 9), ("wgl", 12))]
+        for path, cid, ncols in files:  # both collective writes first, so a read error stays on rank 0
+            _dump_local(self.lmp, cid, ncols, path)
+        if self.lmp.rank != 0:
+            return np.zeros((0, 9)), np.zeros((0, 12))
+        return read_local_dump(files[0][0], 9), read_local_dump(files[1][0], 12)
 
     def micro(self, snapshot: bool) -> tuple[dict, dict]:
         """Microscopic measures (scalars) and arrays (histogram, optional snapshot).
@@ -162,7 +179,7 @@ class CouplingSession:
         if self.pre:
             raise ValueError("micro needs at least one DEM step after set-up or restore")
         lmp = self.lmp
-        x, v = lmp.atom_array("x", 3).copy(), lmp.atom_array("v", 3).copy()
+        x, v = lmp.gather_atoms("x", 3), lmp.gather_atoms("v", 3)  # by atom ID, any rank count
         pairs, walls = self.contacts()
         self.pre = True
         sl = micro.sliding(pairs, self.bed.material.friction)
@@ -183,3 +200,18 @@ def _local_rows(lmp, cid: str, nsum: str, nave: str, ncols: int) -> np.ndarray:
     s, a = lmp.extract_compute_scalar(nsum), lmp.extract_compute_scalar(nave)
     n = int(round(s / a)) if a > 0 else 0
     return lmp.extract_compute_local_array(cid, n, ncols)
+
+
+def _dump_local(lmp, cid: str, ncols: int, path: Path) -> None:
+    """All ranks' rows of a local compute into ``path`` (``write_dump local``, collective, written by rank 0)."""
+    cols = " ".join(f"c_{cid}[{i}]" for i in range(1, ncols + 1))
+    fmt = " ".join(["%.17g"] * ncols)
+    lmp.command(f'write_dump all local {path} {cols} modify format "{fmt}"')
+
+
+def read_local_dump(path: Path, ncols: int) -> np.ndarray:
+    """Rows of a LAMMPS ``dump local`` file (one snapshot: 9 header lines, then the entries)."""
+    lines = Path(path).read_text().split("\n", 9)
+    n = int(lines[3])
+    body = lines[9] if len(lines) > 9 else ""
+    return np.array(body.split(), dtype=float).reshape(n, ncols)

@@ -84,10 +84,15 @@ class Server:
         self.address = address
         self.token = token
 
-    def recv(self, parent_pid: int | None = None, poll_s: float = 1.0) -> list[bytes] | None:
-        """Wait for a request; ``None`` once the process ``parent_pid`` is no longer our parent."""
+    def recv(self, parent_pid: int | None = None, poll_s: float = 1.0, mpirun: bool = False) -> list[bytes] | None:
+        """Wait for a request; ``None`` once the process ``parent_pid`` is gone.
+
+        ``parent_pid`` is the parent, or with ``mpirun`` the parent of ``mpirun`` (then the worker also
+        stops when ``mpirun`` itself is gone, i.e. when it is re-parented).
+        """
+        ppid0 = os.getppid()
         while parent_pid is not None and not self.sock.poll(int(poll_s * 1000)):
-            if os.getppid() != parent_pid:
+            if os.getppid() != (ppid0 if mpirun else parent_pid) or (mpirun and not _alive(parent_pid)):
                 return None
         return self.sock.recv_multipart(copy=True)
 
@@ -98,6 +103,17 @@ class Server:
     def close(self) -> None:
         """Close the socket."""
         self.sock.close(0)
+
+
+def _alive(pid: int) -> bool:
+    """True if process ``pid`` exists."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 class Client:

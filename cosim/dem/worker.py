@@ -3,6 +3,10 @@
 Started by :class:`~cosim.dem.client.DemClient` (or by hand for connect mode) as
 ``cosim dem-worker --bind ADDR --log FILE``. A LIGGGHTS error exits this process;
 the client notices and reports the ``ERROR:`` line of the log.
+
+With ``--ranks N`` (N > 1, under ``mpirun -np N``) LIGGGHTS decomposes the domain over N ranks. Only
+rank 0 binds the socket; it broadcasts each request's raw frames, every rank handles the request
+identically (same LIGGGHTS commands, same collective calls) and only rank 0 sends the reply.
 """
 
 from __future__ import annotations
@@ -32,16 +36,24 @@ class DemWorker:
     token : str, optional
         Required on every request when set (mandatory for non-loopback binds).
     parent_pid : int, optional
-        Exit when this process is no longer the parent (set by a spawning client).
+        Exit when this process is no longer the parent (set by a spawning client; under ``mpirun``
+        the grandparent).
+    ranks : int
+        MPI ranks (> 1: initialise MPI through ctypes and expect ``mpirun -np ranks``).
     """
 
-    def __init__(self, bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None):
+    def __init__(self, bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None,
+                 ranks: int = 1):
         from .lammps import Lammps  # only the worker loads LIGGGHTS
+        from .mpi import make_comm
 
-        self.server = Server(bind, token)
-        self.workdir = Path(workdir)
-        self.workdir.mkdir(parents=True, exist_ok=True)
-        self.lmp = Lammps(log_path)
+        self.comm = make_comm(ranks)  # before libliggghts: libmpi must be loaded RTLD_GLOBAL first
+        self.root = self.comm.rank == 0
+        self.server = Server(bind, token) if self.root else None
+        self.token = token
+        self.workdir = Path(workdir) if self.root else Path(workdir) / f"rank{self.comm.rank}"
+        self.workdir.mkdir(parents=True, exist_ok=True)  # per rank: STL files are written without races
+        self.lmp = Lammps(log_path, self.comm)
         self.session: CouplingSession | None = None
         self.bed = None
         self.meta: dict = {}
@@ -49,14 +61,19 @@ class DemWorker:
         self.parent_pid = parent_pid
 
     def serve(self) -> None:
-        """Answer requests until ``shutdown``."""
+        """Answer requests until ``shutdown`` (on every rank; rank 0 talks to the master)."""
         while self.running:
-            frames = self.server.recv(self.parent_pid)
+            frames = self.server.recv(self.parent_pid, mpirun=self.comm.size > 1) if self.root else None
+            frames = self.comm.bcast_frames(frames)
             if frames is None:  # the spawning master is gone: do not linger as an orphan
                 break
-            self.server.send(self.handle(frames))
-        self.server.close()
+            reply = self.handle(frames)
+            if self.root:
+                self.server.send(reply)
+        if self.root:
+            self.server.close()
         self.lmp.close()
+        self.comm.finalize()
 
     def handle(self, frames: list[bytes]) -> list[bytes]:
         """One request -> one reply (Python-side errors become error replies)."""
@@ -64,7 +81,7 @@ class DemWorker:
         try:
             head, arrays = proto.decode(frames)
             msg_id, step = int(head.get("id", -1)), int(head.get("step", -1))
-            if not token_ok(self.server.token, head.get("token")):
+            if not token_ok(self.token, head.get("token")):
                 return proto.reply_error(msg_id, step, "bad or missing token")
             fn = getattr(self, f"cmd_{head.get('cmd')}", None)
             if fn is None:
@@ -81,7 +98,7 @@ class DemWorker:
         natoms = self.lmp.get_natoms() if self.session or self.meta else 0
         dt = self.lmp.extract_global_float("dt") if self.session else self.meta.get("dt_s", 0.0)
         return {"protocol": proto.PROTOCOL_VERSION, "liggghts_version": self.lmp.version,
-                "natoms": natoms, "dem_dt_s": dt, "pid": os.getpid()}, {}
+                "natoms": natoms, "dem_dt_s": dt, "pid": os.getpid(), "ranks": self.comm.size}, {}
 
     def cmd_prepare(self, args, arrays):
         """Prepare (or load from the cache) the bed; returns its metadata."""
@@ -142,6 +159,7 @@ class DemWorker:
         return {}, {}
 
 
-def run_worker(bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None) -> None:
+def run_worker(bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None,
+               ranks: int = 1) -> None:
     """Create a :class:`DemWorker` and serve until shutdown (or until ``parent_pid`` exits)."""
-    DemWorker(bind, log_path, workdir, token, parent_pid).serve()
+    DemWorker(bind, log_path, workdir, token, parent_pid, ranks).serve()
