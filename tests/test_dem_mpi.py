@@ -6,9 +6,12 @@ of ``configs/smoke.yaml`` (a restart written by one rank is read by two).
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -81,8 +84,44 @@ def test_two_rank_worker_death_reports_liggghts_error_and_leaves_no_process(tmp_
     assert "died" in str(exc.value) and "Unknown command" in (exc.value.liggghts_error or "")
     c.close()
     assert c.proc.poll() is not None
-    left = subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{tmp_path.name}"], capture_output=True, text=True)
-    assert left.stdout.strip() == ""
+    assert _worker_pids(tmp_path) == []
+
+
+@pytest.mark.liggghts
+@NEEDS_LIGGGHTS
+@NEEDS_MPIRUN
+def test_killed_rank_reported_with_mpirun_note(tmp_path):
+    # SIGKILL of rank 1: mpirun ends the job; the next request reports the death with mpirun's own note
+    # (no LIGGGHTS ERROR line exists), never a hang.
+    c = DemClient(tmp_path, timeout_s=30, ranks=2)
+    c.request("hello")
+    os.kill(int(_worker_pids(tmp_path)[-1]), signal.SIGKILL)  # mpirun, rank 0, rank 1 (pids in start order)
+    c.proc.wait(10)
+    with pytest.raises(DemWorkerError, match="died") as exc:
+        c.request("hello")
+    assert "signal 9" in (exc.value.liggghts_error or "")
+    c.close()
+
+
+@pytest.mark.liggghts
+@NEEDS_LIGGGHTS
+@NEEDS_MPIRUN
+def test_two_rank_worker_exits_when_its_master_dies(tmp_path):
+    code = ("import time; from cosim.dem.client import DemClient; "
+            f"c = DemClient({str(tmp_path)!r}, ranks=2); c.request('hello'); print('up', flush=True); time.sleep(60)")
+    master = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert master.stdout.readline().strip() == "up"
+    master.kill()
+    master.wait()
+    deadline = time.monotonic() + 15
+    while time.monotonic() < deadline and _worker_pids(tmp_path):
+        time.sleep(0.2)
+    assert _worker_pids(tmp_path) == []
+
+
+def _worker_pids(tmp_path) -> list[str]:
+    return subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{tmp_path.name}"], capture_output=True,
+                          text=True).stdout.split()
 
 
 def test_missing_mpirun_is_a_clear_error(tmp_path, monkeypatch):
