@@ -57,3 +57,30 @@ def force_chains(pairs: np.ndarray, wall_rows: np.ndarray) -> dict[str, float]:
 def coordination(n_pairs: int, n_particles: int) -> float:
     """Mean number of particle-particle contacts per particle, 2 Nc / Np."""
     return 2.0 * n_pairs / n_particles if n_particles else 0.0
+
+
+def write_contacts_vtk(path, x: np.ndarray, pairs: np.ndarray) -> int:
+    """Write the contact force network as a legacy-VTK polydata file for ParaView; returns the line count.
+
+    Points are the particle centres (``x`` ordered by atom ID, so atom ``i`` is row ``i - 1``); one line per
+    pair contact (periodic-image pairs are left out: they would cross the domain), with cell data
+    ``force_normal_N`` (|fn|), ``force_tangential_N`` (|ft|) and ``force_normal_vector_N``.
+    """
+    keep = pairs[:, 2] == 0 if len(pairs) else np.zeros(0, bool)
+    p = pairs[keep]
+    i, j = p[:, 0].astype(int) - 1, p[:, 1].astype(int) - 1
+    fn, ft = np.linalg.norm(p[:, 3:6], axis=1), np.linalg.norm(p[:, 6:9], axis=1)
+    n = len(p)
+    with open(path, "w") as fh:
+        fh.write(f"# vtk DataFile Version 3.0\ncosim ballast contact network\nASCII\nDATASET POLYDATA\n"
+                 f"POINTS {len(x)} double\n")
+        np.savetxt(fh, x, fmt="%.9g")
+        fh.write(f"LINES {n} {3 * n}\n")
+        np.savetxt(fh, np.column_stack([np.full(n, 2), i, j]), fmt="%d")
+        fh.write(f"CELL_DATA {n}\n")
+        for name, a in (("force_normal_N", fn), ("force_tangential_N", ft)):
+            fh.write(f"SCALARS {name} double 1\nLOOKUP_TABLE default\n")
+            np.savetxt(fh, a, fmt="%.9g")
+        fh.write("VECTORS force_normal_vector_N double\n")
+        np.savetxt(fh, p[:, 3:6], fmt="%.9g")
+    return n

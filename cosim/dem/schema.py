@@ -42,7 +42,7 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("cache_dir", str, None, nullable=True, doc="prepared-bed cache (default ~/.cache/cosim/beds)"),
     Key("micro_every_steps", int, 0, "-", min=0, doc="microscopic measures every N master steps (0 = off)"),
     Key("micro_snapshots", bool, False, doc="with particle positions/velocities snapshots"),
-    Key("vtk", bool, False, doc="write VTK files of particles at each micro step"),
+    Key("vtk", bool, False, doc="write VTK files of the particles and the contact network at each micro step"),
     Key("ranks", int, 1, "-", min=1, max=MAX_RANKS,
         doc="MPI ranks of the worker: > 1 runs it under mpirun -np N with LIGGGHTS' domain decomposition "
             "(needs OpenMPI's mpirun; pays only for large beds on many cores, docs/dem.md)"),

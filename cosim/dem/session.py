@@ -181,6 +181,7 @@ class CouplingSession:
         lmp = self.lmp
         x, v = lmp.gather_atoms("x", 3), lmp.gather_atoms("v", 3)  # by atom ID, any rank count
         pairs, walls = self.contacts()
+        self.last_contacts = (x, pairs)  # for the contact-network VTK (worker, on request)
         self.pre = True
         sl = micro.sliding(pairs, self.bed.material.friction)
         res = {**micro.speed_stats(v), **micro.force_chains(pairs, walls),

@@ -15,6 +15,7 @@ import os
 import traceback
 from pathlib import Path
 
+from . import micro
 from . import protocol as proto
 from .bed import default_cache_dir, prepare_bed
 from .params import bed_from_dict
@@ -139,6 +140,10 @@ class DemWorker:
         res, out = self.session.micro(bool(args.get("snapshot", False)))
         if args.get("vtk"):
             self.lmp.command(f"write_dump all custom/vtk {args['vtk']} id type radius x y z vx vy vz")
+            if self.lmp.rank == 0:  # the contact rows are complete on rank 0
+                path = Path(args["vtk"])
+                res["vtk_contacts"] = micro.write_contacts_vtk(path.with_name(path.name.replace("ballast", "contacts")),
+                                                               *self.session.last_contacts)
         return res, out
 
     def cmd_atoms(self, args, arrays):
