@@ -5,7 +5,7 @@ scheme), the wall time per simulated second and the change of the observed peaks
 of the same table. The reference is the finest setting, not an exact solution: the columns show how fast the
 answer stops moving, which is what a user choosing a setting needs.
 
-Usage: python benchmarks/bench_tradeoff.py [--skip-dem]
+Usage: python benchmarks/bench_tradeoff.py [--skip-dem] [--only track|vehicle|dem]
 """
 
 from __future__ import annotations
@@ -36,12 +36,22 @@ TRACK_ROWS = [
     ("Timoshenko rails", ["track.rail.model=timoshenko"]),
     ("reference: dt 2.5e-5 s, 4 elements per bay", ["dt_s=2.5e-5", "track.elements_per_bay=4"]),
 ]
-# the coach over irregularities, 10 m of running
+# the coach over irregularities, 10 m of running; every row records at the same 10 kHz instants
 VEHICLE = ("vehicle_track.yaml", ["run_length_m=10.0"])
+
+
+def _vehicle_row(dt_s: float, jacobian: bool = True) -> list[str]:
+    return [f"dt_s={dt_s}", f"outputs.record_every_steps={round(1e-4 / dt_s)}",
+            f"coupling.contact_jacobian={str(jacobian).lower()}"]
+
+
 VEHICLE_ROWS = [
-    ("dt 4e-5 s", ["dt_s=4e-5"]),
-    ("dt 2.5e-5 s (default)", []),
-    ("reference: dt 1.25e-5 s", ["dt_s=1.25e-5"]),
+    ("dt 1e-4 s (default)", _vehicle_row(1e-4)),
+    ("dt 5e-5 s", _vehicle_row(5e-5)),
+    ("dt 2.5e-5 s", _vehicle_row(2.5e-5)),
+    ("lagged force (contact_jacobian: false), dt 4e-5 s", _vehicle_row(4e-5, jacobian=False)),
+    ("lagged force (contact_jacobian: false), dt 2.5e-5 s", _vehicle_row(2.5e-5, jacobian=False)),
+    ("reference: dt 1.25e-5 s", _vehicle_row(1.25e-5)),
 ]
 DEM = ("smoke.yaml", [])
 DEM_ROWS = [
@@ -99,16 +109,19 @@ def _table(title, scene_file, base, rows, peaks, workdir):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-dem", action="store_true", help="leave out the LIGGGHTS table")
+    ap.add_argument("--only", choices=("track", "vehicle", "dem"), help="run one table only")
     args = ap.parse_args()
+    tables = {"track": ("Track under moving loads (132 m, 300 km/h, observation at core sleeper 10)", *TRACK,
+                        TRACK_ROWS, _track_peaks),
+              "vehicle": ("Coach on the lumped track, German low irregularities, 300 km/h, 10 m", *VEHICLE,
+                          VEHICLE_ROWS, _vehicle_peaks),
+              "dem": ("CI smoke scene: DEM coupling scheme (real LIGGGHTS)", *DEM, DEM_ROWS, _dem_peaks)}
+    names = [args.only] if args.only else [n for n in tables if not (n == "dem" and args.skip_dem)]
     lines = ["Changes are relative to the last (reference) row of each table; all rows of a table ran in this "
              "process, one after the other.", ""]
     with tempfile.TemporaryDirectory() as d:
-        lines += _table("Track under moving loads (132 m, 300 km/h, observation at core sleeper 10)", *TRACK,
-                        TRACK_ROWS, _track_peaks, d) + [""]
-        lines += _table("Coach on the lumped track, German low irregularities, 300 km/h, 10 m", *VEHICLE,
-                        VEHICLE_ROWS, _vehicle_peaks, d) + [""]
-        if not args.skip_dem:
-            lines += _table("CI smoke scene: DEM coupling scheme (real LIGGGHTS)", *DEM, DEM_ROWS, _dem_peaks, d)
+        for name in names:
+            lines += _table(*tables[name], d) + [""]
     print("\n".join(lines))
 
 

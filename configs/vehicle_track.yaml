@@ -4,7 +4,7 @@
 title: CRH380A-type coach on the paper track, 300 km/h
 seed: 1
 speed_kmh: 300
-dt_s: 2.5e-5                  # the staggered vehicle-track coupling needs <= 4e-5 s (docs/vehicle.md)
+dt_s: 1.0e-4                  # the coupling with the contact Jacobian is verified up to 1e-4 s (docs/vehicle.md)
 run_length_m: 47.25          # the paper's effective running length
 track:
   sleeper_spacing_m: 0.6
@@ -28,4 +28,4 @@ outputs:
   observe:
     - {name: core_sleeper10, x_m: 35.7, rail: left}
   histories: [rail_displacement, rail_acceleration, fastener_force, sleeper_displacement, ballast_displacement]
-  record_every_steps: 2       # 20 kHz output
+  record_every_steps: 1       # 10 kHz output

@@ -14,6 +14,11 @@ participant knows which scheme runs it (preCICE's separation).
     is below the tolerance or the iteration limit is hit. Other data that
     flows backwards in the execution order is taken from the previous
     iterate.
+
+After a step both schemes feed the participants that take data from a later
+one in the order (what the next step would feed them first anyway), so the
+outputs read between steps belong to one time level: a vehicle's wheel loads
+are those of its end-of-step position on the end-of-step rail.
 """
 
 from __future__ import annotations
@@ -57,14 +62,16 @@ class CouplingScheme:
 
     def feed(self, target: Participant, override: dict | None = None) -> None:
         """Set ``target``'s inputs from its sources' current outputs."""
-        inputs = {}
+        inputs, outputs = {}, {}  # each source's outputs are computed once per feed
         for ex in self.exchanges:
             if ex.target != target.name:
                 continue
             if override is not None and ex in override:
                 inputs[ex.input] = override[ex]
             else:
-                inputs[ex.input] = self.by_name[ex.source].get_outputs()[ex.output]
+                if ex.source not in outputs:
+                    outputs[ex.source] = self.by_name[ex.source].get_outputs()
+                inputs[ex.input] = outputs[ex.source][ex.output]
         if inputs:
             target.set_inputs(inputs)
 
@@ -79,6 +86,14 @@ class CouplingScheme:
         for p in self.participants:
             self.feed(p, override)
             p.advance(dt_s)
+
+    def _sync(self) -> None:
+        """Feed every participant that takes data from a later one in the execution order."""
+        order = {p.name: i for i, p in enumerate(self.participants)}
+        late = {e.target for e in self.exchanges if order[e.source] > order[e.target]}
+        for p in self.participants:
+            if p.name in late:
+                self.feed(p)
 
     def step(self, dt_s: float) -> StepInfo:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -100,6 +115,7 @@ class ExplicitScheme(CouplingScheme):
 
     def step(self, dt_s: float) -> StepInfo:
         self._sweep(dt_s)
+        self._sync()
         self.steps += 1
         return StepInfo(1, 0.0, True)
 
@@ -160,6 +176,7 @@ class ImplicitScheme(CouplingScheme):
     def step(self, dt_s: float) -> StepInfo:
         if not self.iterated:
             self._sweep(dt_s)
+            self._sync()
             self.steps += 1
             return StepInfo(1, 0.0, True)
         saved = [p.save_state() for p in self.participants]
@@ -184,6 +201,7 @@ class ImplicitScheme(CouplingScheme):
             if residual <= self.tolerance:
                 break
             x = self.relaxation.update(x, r)
+        self._sync()
         self.steps += 1
         converged = residual <= self.tolerance
         if not converged:

@@ -16,18 +16,104 @@ Three methods, chosen by the scene's ``integrator.method``:
 
 Implicit methods factorise their constant effective matrix once (banded
 Cholesky when the matrix is symmetric positive definite, sparse LU otherwise).
+
+Every method also takes, per step, point springs to the ground whose force
+``-U diag(k) U^T u`` is part of the end-of-step load (:class:`PointSprings`):
+an interface stiffness a coupled partner provides (the linearised wheel-rail
+contact). The implicit methods treat it as stiffness at their solve point
+(rank-``m`` Woodbury update of the factorised matrix: a constant spring gives
+exactly the integrator of ``K + U k U^T``); the explicit method evaluates it at
+its explicit end-of-step displacement.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .errors import StabilityError
-from .linsolve import factorize
+from .linsolve import ColumnCache, factorize
+
+
+@dataclass(frozen=True)
+class PointSprings:
+    """Springs between ``m`` points of the structure and fixed ground positions.
+
+    Point ``i`` has displacement ``sum_j weights[i, j] u[dofs[i, j]]``
+    (``U^T u``); the springs' force on the structure is
+    ``-U diag(k) U^T u``. A spring's ground position and preload enter
+    through the ordinary load vector.
+
+    Parameters
+    ----------
+    dofs : ndarray of int, shape (m, p)
+        DOFs each point interpolates.
+    weights : ndarray, shape (m, p)
+        Interpolation weights.
+    k_N_m : ndarray, shape (m,)
+        Spring stiffnesses (>= 0; zero switches a spring off).
+    """
+
+    dofs: np.ndarray
+    weights: np.ndarray
+    k_N_m: np.ndarray
+
+    def gather(self, u: np.ndarray) -> np.ndarray:
+        """Point displacements ``U^T u``, shape (m,) (or (m, r) for ``u`` of shape (n, r))."""
+        return np.einsum("ij,ij...->i...", self.weights, u[self.dofs])
+
+    def force(self, u: np.ndarray) -> np.ndarray:
+        """Spring force on the DOFs at the displacement ``u``."""
+        f = np.zeros_like(u)
+        np.add.at(f, self.dofs, -self.weights * (self.k_N_m * self.gather(u))[:, None])
+        return f
+
+    def stiffness(self, n: int) -> sp.csr_matrix:
+        """``U diag(k) U^T`` as a sparse (n, n) matrix."""
+        cols = np.repeat(np.arange(len(self.dofs)), self.dofs.shape[1])
+        U = sp.csr_matrix((self.weights.ravel(), (self.dofs.ravel(), cols)), shape=(n, len(self.dofs)))
+        return (U @ sp.diags(self.k_N_m) @ U.T).tocsr()
+
+
+def woodbury_solve(solve, columns: ColumnCache, b: np.ndarray, springs: PointSprings) -> np.ndarray:
+    """Solve ``(A + U diag(k) U^T) x = b`` given ``solve(b) = A^-1 b``.
+
+    ``x = y - A^-1 U (I + D G)^-1 D U^T y`` with ``y = A^-1 b``,
+    ``G = U^T A^-1 U`` and ``D = diag(k)`` (zero stiffnesses allowed).
+    ``A^-1 U`` comes from the cached columns of ``A^-1`` at the points' DOFs
+    (``columns``), which change only when a moving point enters a new
+    element: one solve per step plus, now and then, one per new DOF.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(b) = A^-1 b`` (from :func:`cosim.linsolve.factorize`).
+    columns : ColumnCache
+        Cached columns of the same ``A^-1``.
+    b : ndarray, shape (n,)
+        Right-hand side.
+    springs : PointSprings
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    used, local = np.unique(springs.dofs, return_inverse=True)
+    slots = columns.slots(used)
+    m = len(springs.dofs)
+    w = np.zeros((len(used), m))  # U restricted to the DOFs in use
+    np.add.at(w, (local.reshape(springs.dofs.shape), np.arange(m)[:, None]), springs.weights)
+    G = w.T @ columns.store[used[:, None], slots[None, :]] @ w
+    y = solve(b)
+    D = springs.k_N_m
+    c = np.linalg.solve(np.eye(m) + D[:, None] * G, D * springs.gather(y))
+    coef = np.zeros(columns.store.shape[1])  # a product with the whole store: no gathered copy of its columns
+    coef[slots] = w @ c
+    return y - columns.store @ coef
 
 
 class Integrator(ABC):
@@ -67,8 +153,17 @@ class Integrator(ABC):
         self.a = np.asarray(self.a, dtype=float).reshape(-1)
 
     @abstractmethod
-    def step(self, F_next: np.ndarray) -> None:
-        """Advance one step given the load vector at the end of the step."""
+    def step(self, F_next: np.ndarray, springs: PointSprings | None = None) -> None:
+        """Advance one step given the load vector at the end of the step.
+
+        Parameters
+        ----------
+        F_next : ndarray
+            External load at the end of the step.
+        springs : PointSprings, optional
+            Point springs whose force at the end-of-step displacement is added
+            to ``F_next`` (implicitly in the implicit methods).
+        """
 
     def get_state(self) -> tuple:
         """Copy of the integrator state."""
@@ -102,11 +197,35 @@ class _Implicit(Integrator):
 
     def _prepare(self, c0: float, c1: float, B_blocks) -> None:
         self._solve = factorize(self.K + c0 * self.M + c1 * self.C)
+        self._columns = ColumnCache(self._solve, self.K.shape[0])
         self._coef = np.array(B_blocks, dtype=float).T  # rows: M, C; columns: u, v, a
+
+    #: the equation is solved at t + load_weight h (Wilson's theta), with the load interpolated linearly
+    load_weight = 1.0
 
     def _rhs(self, F) -> np.ndarray:
         wm, wc = self._coef @ np.stack([self.u, self.v, self.a])
         return F + self.M @ wm + self.C @ wc
+
+    def step(self, F_next, springs=None):
+        F_next = np.asarray(F_next, dtype=float)
+        if springs is None:
+            x = self._solve(self._rhs(self.F + self.load_weight * (F_next - self.F)))
+        else:
+            # the springs are stiffness at the solve point (as if assembled into K); the start load without
+            # their force at u_n keeps a constant spring identical to the monolithic integrator
+            F0 = self.F - springs.force(self.u)
+            x = woodbury_solve(self._solve, self._columns, self._rhs(F0 + self.load_weight * (F_next - F0)), springs)
+        u_end = self._end_displacement(x)
+        self._finish(x, u_end, F_next if springs is None else F_next + springs.force(u_end))
+
+    def _end_displacement(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        """Displacement at the end of the step from the solved unknown ``x`` (affine)."""
+        raise NotImplementedError
+
+    def _finish(self, x: np.ndarray, u_end: np.ndarray, F_next: np.ndarray) -> None:  # pragma: no cover
+        """Update the state from the solved unknown, the end displacement and the end-of-step load."""
+        raise NotImplementedError
 
 
 class Newmark(_Implicit):
@@ -124,13 +243,15 @@ class Newmark(_Implicit):
                                (c0 * (0.5 - b) * h * h, c1 * (0.5 - b) * h * h - (1 - g) * h)])
         self._c0 = c0
 
-    def step(self, F_next):
+    def _end_displacement(self, x):
+        return x
+
+    def _finish(self, x, u_new, F_next):
         h, b, g = self.dt_s, self.beta, self.gamma
-        u_new = self._solve(self._rhs(F_next))
         u_p = self.u + h * self.v + (0.5 - b) * h * h * self.a
         a_new = self._c0 * (u_new - u_p)
         self.v = self.v + (1 - g) * h * self.a + g * h * a_new
-        self.u, self.a, self.F = u_new, a_new, np.asarray(F_next, dtype=float)
+        self.u, self.a, self.F = u_new, a_new, F_next
 
 
 class WilsonTheta(_Implicit):
@@ -146,14 +267,20 @@ class WilsonTheta(_Implicit):
         self._a0, self._a1 = a0, a1
         # rhs = F_theta + M (a0 u + 2 a1 v + 2 a) + C (a1 u + 2 v + tau/2 a)
         self._prepare(a0, a1, [(a0, a1), (2 * a1, 2.0), (2.0, 0.5 * tau)])
+        self.load_weight = self.theta
 
-    def step(self, F_next):
-        th, h = self.theta, self.dt_s
-        F_next = np.asarray(F_next, dtype=float)
-        u_th = self._solve(self._rhs(self.F + th * (F_next - self.F)))
-        a_new = (self._a0 / th) * (u_th - self.u) - (2 * self._a1 / th) * self.v + (1.0 - 3.0 / th) * self.a
-        self.u = self.u + h * self.v + h * h / 6.0 * (a_new + 2.0 * self.a)
-        self.v = self.v + 0.5 * h * (a_new + self.a)
+    def _acceleration(self, u_th):
+        th = self.theta
+        return (self._a0 / th) * (u_th - self.u) - (2 * self._a1 / th) * self.v + (1.0 - 3.0 / th) * self.a
+
+    def _end_displacement(self, u_th):
+        h = self.dt_s
+        return self.u + h * self.v + h * h / 6.0 * (self._acceleration(u_th) + 2.0 * self.a)
+
+    def _finish(self, u_th, u_end, F_next):
+        a_new = self._acceleration(u_th)
+        self.u = u_end
+        self.v = self.v + 0.5 * self.dt_s * (a_new + self.a)
         self.a, self.F = a_new, F_next
 
 
@@ -187,12 +314,14 @@ class ZhaiExplicit(Integrator):
         super().initialize(u0, v0, F0)
         self.a_prev = None
 
-    def step(self, F_next):
+    def step(self, F_next, springs=None):
         h = self.dt_s
         psi, phi = (0.0, 0.0) if self.a_prev is None else (self.psi, self.phi)
         ap = self.a if self.a_prev is None else self.a_prev
         u_new = self.u + h * self.v + (0.5 + psi) * h * h * self.a - psi * h * h * ap
         v_new = self.v + (1 + phi) * h * self.a - phi * h * ap
+        if springs is not None:  # explicit: the end displacement does not depend on the end load
+            F_next = F_next + springs.force(u_new)
         a_new = self._minv * (F_next - self.C @ v_new - self.K @ u_new)
         self.a_prev, self.a = self.a, a_new
         self.u, self.v, self.F = u_new, v_new, np.asarray(F_next, dtype=float)

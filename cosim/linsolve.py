@@ -47,6 +47,47 @@ def factorize(A, max_band_fraction: float = 0.2):
     return lu.solve
 
 
+class ColumnCache:
+    """Columns of ``A^-1`` at chosen indices: solved on first request, kept while they are requested.
+
+    Columns live in the slots of one array (:attr:`store`) so that blocks of
+    them are gathered without copying column by column.
+
+    Parameters
+    ----------
+    solve : callable
+        ``solve(B) = A^-1 B`` for ``B`` of shape (n,) or (n, r) (from :func:`factorize`).
+    n : int
+        Size of ``A``.
+    """
+
+    def __init__(self, solve, n: int):
+        self._solve, self._n = solve, n
+        self.store = np.zeros((n, 0))  #: column ``slot[i]`` holds ``A^-1 e_i``
+        self._slot: dict[int, int] = {}
+        self.solved = 0  #: columns solved so far
+
+    def slots(self, idx: np.ndarray) -> np.ndarray:
+        """Slots of :attr:`store` holding ``A^-1 e_i`` for each ``i`` in ``idx``; other columns are released."""
+        idx = [int(i) for i in idx]
+        keep = set(idx)
+        self._slot = {i: k for i, k in self._slot.items() if i in keep}
+        missing = [i for i in idx if i not in self._slot]
+        if missing:
+            free = sorted(set(range(self.store.shape[1])) - set(self._slot.values()))
+            if len(free) < len(missing):  # grow (double) the store
+                extra = max(len(missing) - len(free), self.store.shape[1])
+                free += list(range(self.store.shape[1], self.store.shape[1] + extra))
+                self.store = np.hstack([self.store, np.zeros((self._n, extra))])
+            E = np.zeros((self._n, len(missing)))
+            E[missing, np.arange(len(missing))] = 1.0
+            new = free[:len(missing)]
+            self.store[:, new] = np.asarray(self._solve(E)).reshape(self._n, len(missing))
+            self._slot.update(zip(missing, new, strict=True))
+            self.solved += len(missing)
+        return np.array([self._slot[i] for i in idx], dtype=int)
+
+
 def _to_upper_banded(A, kd: int) -> np.ndarray:
     n = A.shape[0]
     ab = np.zeros((kd + 1, n))

@@ -21,7 +21,7 @@ from .fdm_scene import make_fdm
 from .progress import Progress
 from .provenance import metadata
 from .recorder import Recorder
-from .sources import VEHICLE_CHANNELS, VEHICLE_TRACK_DT_MAX_S, make_source, settle
+from .sources import VEHICLE_CHANNELS, make_source, settle, vehicle_dt_max_s
 from .track.participant import TrackParticipant
 from .track.probes import TrackProbes
 
@@ -82,10 +82,12 @@ class Simulation:
     def _check_steps(self) -> None:
         """Refuse a master step above any participant's stability limit (before anything runs)."""
         dt = self.scene.cfg.dt_s
-        if self.is_vehicle and dt > VEHICLE_TRACK_DT_MAX_S:
-            raise ConfigError([Problem("dt_s", dt, f"the staggered vehicle-track coupling is unstable above "
-                                                   f"{VEHICLE_TRACK_DT_MAX_S:g} s (measured; docs/vehicle.md); "
-                                                   f"use dt_s <= {VEHICLE_TRACK_DT_MAX_S:g}")])
+        limit = vehicle_dt_max_s(self.scene.cfg.coupling)
+        if self.is_vehicle and dt > limit:
+            how = "with" if self.scene.cfg.coupling.contact_jacobian else "without"
+            raise ConfigError([Problem("dt_s", dt, f"the vehicle-track coupling {how} the contact Jacobian is "
+                                                   f"verified only up to {limit:g} s (measured; docs/vehicle.md); "
+                                                   f"use dt_s <= {limit:g}")])
         for p in self.participants:
             if dt > p.critical_dt:
                 err = StabilityError(p.name, dt, p.critical_dt)

@@ -1,7 +1,9 @@
 """What loads the track: moving constant loads or the 38-DOF vehicle.
 
 Both are participants with the same coupling outputs (``contact_x_m``,
-``contact_force_N``); the vehicle also takes the rail state back.
+``contact_force_N``); the vehicle also takes the rail state back and, with
+``coupling.contact_jacobian`` (default), hands the track the tangent stiffness
+of its Hertz springs so that the track integrates the contact implicitly.
 """
 
 from __future__ import annotations
@@ -15,11 +17,16 @@ from .loads import MovingLoads
 
 RAIL_STATE = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 VERTICAL = ("rail_z_m", "rail_vz_m_s")
+#: the vehicle's interface Jacobian of its vertical contact force (the track integrates that spring implicitly)
+CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m")
 
-#: Largest master step for the staggered vehicle-track coupling, measured for the default CRH380A set on the
-#: default track (docs/vehicle.md). Perfect track: flat load scatter at 6e-5 s, growing at 7e-5 s, divergent
-#: at 1e-4 s. German low irregularity: wheel lift-off (numerical) at 5e-5 s, none at 3.5e-5 s.
-VEHICLE_TRACK_DT_MAX_S = 4.0e-5
+#: Largest master step for the staggered vehicle-track coupling WITHOUT the contact Jacobian
+#: (``coupling.contact_jacobian: false``), measured for the default CRH380A set on the default track
+#: (docs/vehicle.md). Perfect track: flat load scatter at 6e-5 s, growing at 7e-5 s, divergent at 1e-4 s.
+#: German low irregularity: wheel lift-off (numerical) at 5e-5 s, none at 3.5e-5 s.
+VEHICLE_TRACK_LAGGED_DT_MAX_S = 4.0e-5
+#: Largest master step with the contact Jacobian (the default), measured (docs/vehicle.md).
+VEHICLE_TRACK_DT_MAX_S = 1.0e-4
 
 #: vehicle channels recorded per step: output name -> (units, description)
 VEHICLE_CHANNELS = {
@@ -56,7 +63,14 @@ def make_source(scene) -> Source:
     lo, hi = 0.5 * cfg.track.sleeper_spacing_m, (scene.n_sleepers - 0.5) * cfg.track.sleeper_spacing_m
     veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", track_length_m=hi - lo)
     back = [Exchange("track", k, "source", k) for k in RAIL_STATE]
-    return Source(veh, np.tile([0, 1], veh.n_wheels // 2), True, to_track + back, True, iterated=[to_track[1]])
+    jacobian = [Exchange("source", k, "track", k) for k in CONTACT_JACOBIAN] if cfg.coupling.contact_jacobian else []
+    return Source(veh, np.tile([0, 1], veh.n_wheels // 2), True, to_track + jacobian + back, True,
+                  iterated=[to_track[1]])
+
+
+def vehicle_dt_max_s(coupling) -> float:
+    """Largest measured stable master step of the vehicle-track coupling for a scene's ``coupling`` section."""
+    return VEHICLE_TRACK_DT_MAX_S if coupling.contact_jacobian else VEHICLE_TRACK_LAGGED_DT_MAX_S
 
 
 def settle(track, source, exchanges, tol_N: float = 1.0, max_iter: int = 10) -> int:

@@ -118,3 +118,32 @@ def test_newmark_conserves_energy_zhai_limit():
     for factor, bounded in ((0.98, True), (1.02, False)):
         u = _free_response("zhai", factor * lim / W, n_periods=60)
         assert (np.abs(u).max() < 5.0) == bounded
+
+
+def _chain(n=12):
+    """A damped spring-mass chain fixed at one end (banded SPD matrices)."""
+    k = np.full(n, 4.0e4)
+    K = sp.diags([np.r_[k[:-1] + k[1:], k[-1]], -k[1:], -k[1:]], [0, 1, -1]).tocsr()
+    return sp.diags(np.linspace(1.0, 2.0, n)), 2e-3 * K, K
+
+
+def test_point_springs_match_springs_in_the_stiffness():
+    # Constant point springs handed to step() (Woodbury update of the factorised matrix in the implicit methods,
+    # explicit in Zhai's) are the same linear system as the springs assembled into K: agreement to round-off
+    # (1e-9 relative over 60 steps of a forced, damped chain).
+    from cosim.integrators import PointSprings
+
+    M, C, K = _chain()
+    n, h = M.shape[0], 2e-3
+    s = PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, 0.0]))
+    for method in ("newmark", "wilson", "zhai"):
+        ref, new = make_integrator(method, M, C, K + s.stiffness(n), h), make_integrator(method, M, C, K, h)
+        ref.initialize(np.zeros(n), np.zeros(n), np.zeros(n))
+        new.initialize(np.zeros(n), np.zeros(n), np.zeros(n))
+        for i in range(1, 61):
+            F = np.zeros(n)
+            F[-1] = 50.0 * np.sin(0.3 * i)
+            ref.step(F)
+            new.step(F, s)
+        np.testing.assert_allclose(new.u, ref.u, rtol=1e-9, atol=1e-9 * np.abs(ref.u).max(), err_msg=method)
+        np.testing.assert_allclose(new.v, ref.v, rtol=1e-9, atol=1e-9 * np.abs(ref.v).max(), err_msg=method)

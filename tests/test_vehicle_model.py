@@ -126,7 +126,8 @@ def test_outputs_shapes_and_save_restore():
     veh.initialize()
     out = veh.get_outputs()
     shapes = {"contact_x_m": (8,), "contact_force_N": (8, 3), "wheel_load_N": (8,), "lateral_force_N": (8,),
-              "creep_force_N": (8, 2), "carbody_acc_m_s2": (3, 2), "wheelset_y_m": (4,)}
+              "creep_force_N": (8, 2), "carbody_acc_m_s2": (3, 2), "wheelset_y_m": (4,),
+              "contact_stiffness_N_m": (8,), "contact_reference_z_m": (8,)}
     assert {k: np.shape(v) for k, v in out.items()} == shapes
     assert out["contact_x_m"][0] == 40.0 and out["contact_x_m"][-1] == pytest.approx(40.0 - 20.0)
     s = veh.save_state()
@@ -138,6 +139,30 @@ def test_outputs_shapes_and_save_restore():
         veh.advance(1e-4)
     np.testing.assert_array_equal(veh.get_outputs()["contact_force_N"], a)
     assert veh.get_outputs()["contact_x_m"][0] == pytest.approx(40.0 + 350 / 3.6 * 20e-4)
+
+
+def test_contact_stiffness_is_the_tangent_of_the_wheel_load():
+    # The interface Jacobian handed to the track: d wheel_load / d rail_z by central differences (0.1 um, where
+    # the Hertz curve's relative curvature error is ~1e-6; the creep forces' share of fz, neglected in the
+    # tangent, is ~ sin(delta) f2 / N ~ 1e-3 of it), bound 1 %; the reference is the rail deflection used.
+    veh = VehicleParticipant(P, 350.0, Irregularity.from_spectrum("german_low", 500, 2, 80, seed=2), 40.0)
+    z0 = np.full(8, -1e-3)
+    veh.set_inputs({"rail_z_m": z0})
+    veh.initialize()
+    for _ in range(30):
+        veh.advance(1e-4)
+    out = veh.get_outputs()
+    np.testing.assert_array_equal(out["contact_reference_z_m"], z0)
+    dz = 1e-7
+    veh.set_inputs({"rail_z_m": z0 + dz})
+    up = veh.get_outputs()["wheel_load_N"]
+    veh.set_inputs({"rail_z_m": z0 - dz})
+    down = veh.get_outputs()["wheel_load_N"]
+    np.testing.assert_allclose(out["contact_stiffness_N_m"], (up - down) / (2 * dz), rtol=1e-2)
+    # the rigid irregular rail lifts some wheels off: no load, no stiffness; the others ~1e9 N/m (Hertz)
+    k = out["contact_stiffness_N_m"]
+    np.testing.assert_array_equal(k == 0, out["wheel_load_N"] == 0)
+    assert k.max() > 1e9
 
 
 def test_critical_dt_without_subcycling():

@@ -1,4 +1,4 @@
-"""The coach coupled to the track through the runner (staggered explicit coupling)."""
+"""The coach coupled to the track through the runner (staggered explicit coupling with the contact Jacobian)."""
 
 import h5py
 import numpy as np
@@ -7,8 +7,35 @@ import pytest
 from cosim.config.scene import load_scene
 from cosim.errors import ConfigError
 from cosim.runner import Simulation, run
+from helpers import fit_order
 
 SHORT = ["vehicle.irregularity.source=none", "duration_s=0.06"]
+# 3 m over German low irregularities (1-80 m) at 300 km/h: 36 ms, all wheels loaded (min ~51 kN)
+IRREGULAR = ["run_length_m=3.0"]
+STEPS = (1e-4, 5e-5, 2.5e-5, 1.25e-5)  # the last one is the reference
+COMMON_S = 1e-4  # histories are compared at multiples of the coarsest step
+
+
+def _wheel_loads(dt_s: float, jacobian: bool = True) -> np.ndarray:
+    """Wheel loads (n, 8) of the irregular run at the times k * COMMON_S."""
+    scene = load_scene("configs/vehicle_track.yaml", [*IRREGULAR, f"dt_s={dt_s}",
+                                                      f"coupling.contact_jacobian={str(jacobian).lower()}"])
+    sim = Simulation(scene)
+    sim.initialize()
+    every = int(round(COMMON_S / dt_s))
+    loads = [sim.source.get_outputs()["wheel_load_N"]]
+    for k in range(1, scene.n_steps + 1):
+        sim.scheme.step(dt_s)
+        if k % every == 0:
+            loads.append(sim.source.get_outputs()["wheel_load_N"])
+    return np.array(loads)
+
+
+@pytest.fixture(scope="module")
+def irregular_runs():
+    runs = {dt: _wheel_loads(dt) for dt in STEPS}
+    n = min(len(r) for r in runs.values())
+    return {dt: r[:n] for dt, r in runs.items()}
 
 
 def test_static_start_and_symmetric_straight_track(tmp_path):
@@ -31,10 +58,64 @@ def test_static_start_and_symmetric_straight_track(tmp_path):
 
 
 def test_step_above_coupling_limit_refused():
+    # with the contact Jacobian up to 1e-4 s (measured, docs/vehicle.md); the lagged exchange only to 4e-5 s
+    Simulation(load_scene("configs/vehicle_track.yaml", ["dt_s=1e-4", *SHORT]))
     with pytest.raises(ConfigError, match="dt_s"):
-        Simulation(load_scene("configs/vehicle_track.yaml", ["dt_s=1e-4", *SHORT]))
+        Simulation(load_scene("configs/vehicle_track.yaml", ["dt_s=2e-4", *SHORT]))
+    with pytest.raises(ConfigError, match="without the contact Jacobian"):
+        Simulation(load_scene("configs/vehicle_track.yaml", ["dt_s=5e-5", "coupling.contact_jacobian=false",
+                                                             *SHORT]))
+
+
+def test_default_step_agrees_with_small_step(irregular_runs):
+    # The default step (1e-4 s) against 1.25e-5 s, all 8 wheels: extremes within 2.5 % of the static load
+    # (measured <= 1.6 %, wheel 4's minimum; the others <= 0.6 %) and the dynamic scatter (std) within 3 %
+    # (measured <= 1.4 %). Bounds are about twice the measured differences; the lagged exchange at 2.5e-5 s,
+    # four times finer, is off by up to 14 % on the std of this run.
+    P, ref = irregular_runs[STEPS[0]], irregular_runs[STEPS[-1]]
+    P0 = ref[0].mean()
+    assert np.abs(P.max(axis=0) - ref.max(axis=0)).max() < 0.025 * P0
+    assert np.abs(P.min(axis=0) - ref.min(axis=0)).max() < 0.025 * P0
+    np.testing.assert_allclose(P.std(axis=0), ref.std(axis=0), rtol=0.03)
+    assert ref.min() > 0.4 * P0  # no lift-off: the Hertz tangent is smooth here
+
+
+def test_order_of_convergence(irregular_runs):
+    # Successive differences max|P(h) - P(h/2)| (all wheels, common times) for h = 1e-4, 5e-5, 2.5e-5 fall as a
+    # power of h; the fitted order is 1.64 (measured; close to 2 on the perfect track at small steps, where the
+    # still lagged lateral exchange is idle). Bound: > 1.3, clearly above the lagged scheme's first order; and
+    # the new scheme at 2.5e-5 s is more than 5x closer to the reference than the lagged one at the same step
+    # (max history difference 0.20 vs 5.0 kN measured).
+    h = np.array(STEPS[:-1])
+    diff = [np.abs(irregular_runs[a] - irregular_runs[b]).max() for a, b in zip(STEPS[:-1], STEPS[1:], strict=True)]
+    assert fit_order(h, diff) > 1.3
+    ref = irregular_runs[STEPS[-1]]
+    err_new = np.abs(irregular_runs[2.5e-5] - ref).max()
+    lagged = _wheel_loads(2.5e-5, jacobian=False)[:len(ref)]
+    assert np.abs(lagged - ref).max() > 5 * err_new
 
 
 def test_vehicle_and_loads_exclusive():
     with pytest.raises(ConfigError, match="either moving loads or a vehicle"):
         load_scene("configs/vehicle_track.yaml", ["loads.wheels=[{vertical_N: 1000}]"])
+
+
+def _force_mismatch(overrides) -> float:
+    """Largest |force the track applied - wheel load the vehicle then computes| over 120 steps / static load."""
+    sim = Simulation(load_scene("configs/vehicle_track.yaml", ["run_length_m=1.0", *overrides]))
+    sim.initialize()
+    worst = 0.0
+    for _ in range(120):
+        sim.scheme.step(sim.scene.cfg.dt_s)
+        applied = -sim.track.get_outputs()["contact_force_applied_N"][:, 2]
+        worst = max(worst, np.abs(applied - sim.source.get_outputs()["wheel_load_N"]).max())
+    return worst / sim.source.static_wheel_loads_N()[0]
+
+
+def test_track_applies_the_force_the_vehicle_then_sees():
+    # With the contact Jacobian the track's end-of-step force (Hertz linearised about the start-of-step rail
+    # deflection, at the solved one) and the vehicle's Hertz force on the solved deflection differ by the
+    # linearisation's second-order term only: measured 1.5 % of the static load at 1e-4 s over irregularities,
+    # bound 3 %. The lagged exchange applies the start-of-step force: 13 % off at 4e-5 s (measured), bound > 5 %.
+    assert _force_mismatch([]) < 0.03
+    assert _force_mismatch(["dt_s=4e-5", "coupling.contact_jacobian=false"]) > 0.05

@@ -116,6 +116,9 @@ COUPLING = Section("coupling", (
     Key("omega", F, 0.35, "-", **POS, max=1.0, doc="(initial) relaxation factor mu of Eq. (3)"),
     Key("tolerance_N", F, 100.0, "N", **POS, doc="implicit convergence tolerance on coupling forces"),
     Key("max_iterations", int, 20, "-", min=1, max=1000, doc="implicit iteration limit per step"),
+    Key("contact_jacobian", bool, True, "-", doc="vehicle scenes: pass the Hertz tangent stiffness with the contact "
+                                                 "force so the track integrates the contact spring implicitly "
+                                                 "(false: lagged force, stable only at dt_s <= 4e-5 s)"),
 ), doc="how participants exchange data each step")
 
 OBSERVE = Section("observation", (

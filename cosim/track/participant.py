@@ -10,8 +10,17 @@ Inputs (set before each :meth:`advance`, valid at the END of the step):
 ``dem_reaction_N``, ``dem_reaction_torque_Nm`` (n_dem, 3)
     Ballast reaction on each DEM-supported sleeper (force, N; torque about
     the sleeper centre, N m).
+``contact_stiffness_N_m``, ``contact_reference_z_m`` (n,)
+    Optional interface Jacobian of the vertical contact force (default 0:
+    the force is a given load): the vertical force on the rail at the end of
+    the step is ``f_z - k (w - w_ref)``, with ``w`` the rail's end-of-step
+    deflection at the contact. The spring ``k`` is integrated implicitly
+    with the rails (rank-n update of the factorised matrix), so a stiff
+    contact (Hertz) does not lag behind the rail by one step.
 
-Outputs: rail vertical/lateral displacement and velocity at the contacts
+Outputs: ``contact_force_applied_N`` (n, 3), the force actually applied at
+the end of the step (with the interface spring at the solved deflection);
+rail vertical/lateral displacement and velocity at the contacts
 (``rail_z_m``, ``rail_vz_m_s``, ``rail_y_m``, ``rail_vy_m_s``; lateral at the
 rail head) and the DEM sleepers' kinematics ``dem_sleeper_displacement_m``,
 ``dem_sleeper_velocity_m_s``, ``dem_sleeper_omega_rad_s`` (n_dem, 3).
@@ -22,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from ..integrators import make_integrator
+from ..integrators import PointSprings, make_integrator
 from ..participant import Participant
 from .assembly import Anchors, build_lateral, build_vertical
 from .interp import RailPoints
@@ -48,10 +57,12 @@ class TrackParticipant(Participant):
         Build the lateral–torsional subsystem (only if something loads it).
     """
 
-    input_names = ("contact_x_m", "contact_force_N", "dem_reaction_N", "dem_reaction_torque_Nm",
+    input_names = ("contact_x_m", "contact_force_N", "contact_stiffness_N_m", "contact_reference_z_m",
+                   "dem_reaction_N", "dem_reaction_torque_Nm",
                    "dem_block_force_N", "anchor_z_m", "anchor_vz_m_s")
-    output_names = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s", "dem_sleeper_displacement_m",
-                    "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad", "dem_sleeper_omega_rad_s",
+    output_names = ("contact_force_applied_N", "rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s",
+                    "dem_sleeper_displacement_m", "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad",
+                    "dem_sleeper_omega_rad_s",
                     "dem_neighbour_block_z_m", "dem_neighbour_block_vz_m_s", "anchor_force_N", "anchor_u_m",
                     "anchor_v_m_s")
 
@@ -75,11 +86,14 @@ class TrackParticipant(Participant):
         self.hr_m = track.rail.shear_centre_below_top_m
         n = len(self.contact_rails)
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
+                        "contact_stiffness_N_m": np.zeros(n), "contact_reference_z_m": np.zeros(n),
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2)),
                         "anchor_z_m": np.zeros(len(self.anchors)), "anchor_vz_m_s": np.zeros(len(self.anchors))}
         self._points = None
+        self._springs = None
+        self._outputs = None  # outputs of the current state and inputs (several partners read them per step)
         self.neighbour_blocks = self._neighbour_blocks()
 
     def _anchor_slice(self, sub) -> slice:
@@ -108,10 +122,14 @@ class TrackParticipant(Participant):
 
     # ---------------------------------------------------------------- hooks
     def _set_inputs(self, inputs):
+        self._outputs = None
         for k, v in inputs.items():
             self._inputs[k] = np.array(v, dtype=float).reshape(self._inputs[k].shape)
         if "contact_x_m" in inputs:
             self._points = None
+            self._springs = None
+        if "contact_stiffness_N_m" in inputs:
+            self._springs = None
 
     def points(self, sub) -> RailPoints:
         """Shape-function weights at the current contact positions (cached until they move)."""
@@ -121,13 +139,24 @@ class TrackParticipant(Participant):
                             for s in self.subsystems}
         return self._points[sub.name]
 
+    def springs(self, sub) -> PointSprings | None:
+        """The contact interface springs of subsystem ``sub`` (vertical only; ``None`` if all are zero)."""
+        k = self._inputs["contact_stiffness_N_m"]
+        if sub.name != "vertical" or not k.any():
+            return None
+        if self._springs is None:
+            pts = self.points(sub)
+            self._springs = PointSprings(pts.bend_dofs, pts.bend_w, k.copy())
+        return self._springs
+
     def _load(self, sub) -> np.ndarray:
         F = np.zeros(sub.n_dofs)
         pts = self.points(sub)
         f = self._inputs["contact_force_N"]
         react, torque = self._inputs["dem_reaction_N"], self._inputs["dem_reaction_torque_Nm"]
-        if sub.name == "vertical":
-            pts.add_forces(F, f[:, 2])
+        if sub.name == "vertical":  # the interface spring's preload: f_z + k w_ref (its -k w part is implicit)
+            k = self._inputs["contact_stiffness_N_m"]
+            pts.add_forces(F, f[:, 2] + k * self._inputs["contact_reference_z_m"])
             np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2])
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
             nb = self.neighbour_blocks
@@ -141,20 +170,34 @@ class TrackParticipant(Participant):
 
     def _initialize(self):
         """Static equilibrium under the current inputs (no start from rest)."""
+        self._outputs = None
         for sub in self.subsystems:
-            F = self._load(sub)
-            u0 = np.asarray(spla.spsolve(sub.K.tocsc(), F)).reshape(-1)
-            self.integrators[sub.name].initialize(u0, np.zeros_like(u0), F)
+            F, springs = self._load(sub), self.springs(sub)
+            K = sub.K if springs is None else sub.K + springs.stiffness(sub.n_dofs)
+            u0 = np.asarray(spla.spsolve(K.tocsc(), F)).reshape(-1)
+            # the integrator's load is the total external force (the springs' at u0 included)
+            self.integrators[sub.name].initialize(u0, np.zeros_like(u0),
+                                                  F if springs is None else F + springs.force(u0))
 
     def _advance(self, dt_s):
+        self._outputs = None
         for sub in self.subsystems:
-            self.integrators[sub.name].step(self._load(sub))
+            self.integrators[sub.name].step(self._load(sub), self.springs(sub))
 
     def _get_outputs(self):
+        if self._outputs is None:
+            self._outputs = self._compute_outputs()
+        return dict(self._outputs)
+
+    def _compute_outputs(self):
         out = {}
         V = self.integrators["vertical"]
         pv = self.points(self.vertical)
         out["rail_z_m"], out["rail_vz_m_s"] = pv.bending(V.u), pv.bending(V.v)
+        applied = self._inputs["contact_force_N"].copy()
+        k, w_ref = self._inputs["contact_stiffness_N_m"], self._inputs["contact_reference_z_m"]
+        applied[:, 2] -= k * (out["rail_z_m"] - w_ref)
+        out["contact_force_applied_N"] = applied
         if self.lateral is not None:
             L = self.integrators["lateral"]
             pl = self.points(self.lateral)
@@ -201,6 +244,8 @@ class TrackParticipant(Participant):
             self.integrators[k].set_state(s)
         self._inputs = {k: v.copy() for k, v in inputs.items()}
         self._points = None
+        self._springs = None
+        self._outputs = None
 
     def _state_arrays(self):
         return tuple(a for i in self.integrators.values() for a in (i.u, i.v))

@@ -207,5 +207,6 @@ class VehicleModel:
             f1, f2, mz = shen_hedrick_elkins(f1, f2, mz, nrm, p.friction_coefficient)
         fy = s * (flange - nrm * sd) + f2 * cd
         fz = nrm * cd + s * f2 * sd
+        k_z = 1.5 * self._hertz_c * np.sqrt(comp) * cd * cd  # d fz / d z_rail of the Hertz term (creep neglected)
         return {"normal": nrm, "fx": f1, "fy": fy, "fz": fz, "mz": mz * cd, "f_lat": f2, "dr": dr, "r": r,
-                "delta": delta, "y_rel": y_rel}
+                "delta": delta, "y_rel": y_rel, "k_z": k_z}

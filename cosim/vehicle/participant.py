@@ -16,7 +16,12 @@ of the wheel on the rail (+y to the left); ``creep_force_N`` (8, 2)
 longitudinal and lateral (contact-plane) creep force on the wheel;
 ``carbody_acc_m_s2`` (3, 2) vertical and lateral car-body acceleration at the
 centre, above bogie 0 and above bogie 1; ``wheelset_y_m`` (4,) wheelset
-lateral displacement.
+lateral displacement; ``contact_stiffness_N_m`` (8,) the tangent
+``d wheel_load / d rail_z`` of the Hertz springs and ``contact_reference_z_m``
+(8,) the rail deflection the outputs were computed with: together the
+interface Jacobian of ``contact_force_N``, which a track can integrate
+implicitly (the wheels' end-of-step positions do not depend on the
+end-of-step force in Zhai's explicit method).
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from .model import VehicleModel
 
 INPUTS = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 OUTPUTS = ("contact_x_m", "contact_force_N", "wheel_load_N", "lateral_force_N", "creep_force_N",
-           "carbody_acc_m_s2", "wheelset_y_m")
+           "carbody_acc_m_s2", "wheelset_y_m", "contact_stiffness_N_m", "contact_reference_z_m")
 
 
 class VehicleParticipant(Participant):
@@ -174,6 +179,8 @@ class VehicleParticipant(Participant):
             "creep_force_N": np.stack([c["fx"], c["f_lat"]], axis=-1).reshape(8, 2),
             "carbody_acc_m_s2": np.stack([az, ay], axis=1),
             "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
+            "contact_stiffness_N_m": c["k_z"].copy(),
+            "contact_reference_z_m": self._rail["rail_z_m"].copy(),
         }
 
     def _save_state(self):
