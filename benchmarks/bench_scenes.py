@@ -18,9 +18,9 @@ from cosim.runner import run
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = [
     ("moving loads, 132 m lumped track, 300 km/h", "moving_load.yaml", ["duration_s=0.2"]),
-    ("coach on 132 m lumped track, 350 km/h, dt 2.5e-5", "vehicle_track.yaml", ["duration_s=0.1", "speed_kmh=350"]),
+    ("coach on 132 m lumped track, 350 km/h, dt 1e-4", "vehicle_track.yaml", ["duration_s=0.1", "speed_kmh=350"]),
     ("CI smoke: DEM (4.2k spheres) under 1 sleeper", "smoke.yaml", ["duration_s=0.04"]),
-    ("paper scene: coach + DEM (17k spheres), dt 2.5e-5", "paper_300kmh.yaml", ["duration_s=0.02"]),
+    ("paper scene: coach + DEM (17k spheres), dt 1e-4", "paper_300kmh.yaml", ["duration_s=0.02"]),
     ("core zone: 20 FDM sleepers + FDM subgrade", "core_fdm.yaml", ["duration_s=0.01"]),
 ]
 
