@@ -40,15 +40,16 @@ TRACK_ROWS = [
 VEHICLE = ("vehicle_track.yaml", ["run_length_m=10.0"])
 
 
-def _vehicle_row(dt_s: float, jacobian: bool = True) -> list[str]:
+def _vehicle_row(dt_s: float, jacobian: bool = True, lateral: bool = False) -> list[str]:
     return [f"dt_s={dt_s}", f"outputs.record_every_steps={round(1e-4 / dt_s)}",
-            f"coupling.contact_jacobian={str(jacobian).lower()}"]
+            f"coupling.contact_jacobian={str(jacobian).lower()}", f"coupling.lateral_jacobian={str(lateral).lower()}"]
 
 
 VEHICLE_ROWS = [
     ("dt 1e-4 s (default)", _vehicle_row(1e-4)),
     ("dt 5e-5 s", _vehicle_row(5e-5)),
     ("dt 2.5e-5 s", _vehicle_row(2.5e-5)),
+    ("with the lateral Jacobian (lateral_jacobian: true), dt 1e-4 s", _vehicle_row(1e-4, lateral=True)),
     ("lagged force (contact_jacobian: false), dt 4e-5 s", _vehicle_row(4e-5, jacobian=False)),
     ("lagged force (contact_jacobian: false), dt 2.5e-5 s", _vehicle_row(2.5e-5, jacobian=False)),
     ("reference: dt 1.25e-5 s", _vehicle_row(1.25e-5)),
@@ -71,7 +72,9 @@ def _track_peaks(f):
 
 def _vehicle_peaks(f):
     w = f["load/wheel_load_N"][:, 0]
-    return {"wheel-0 load max": w.max(), "wheel-0 load min": w.min(), "wheel-0 load std": w.std()}
+    y = f["vehicle/lateral_force_N"][:, 0]
+    return {"wheel-0 load max": w.max(), "wheel-0 load min": w.min(), "wheel-0 load std": w.std(),
+            "wheel-0 lateral force max |.|": np.abs(y).max(), "wheel-0 lateral force std": y.std()}
 
 
 def _dem_peaks(f):

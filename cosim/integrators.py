@@ -17,13 +17,15 @@ Three methods, chosen by the scene's ``integrator.method``:
 Implicit methods factorise their constant effective matrix once (banded
 Cholesky when the matrix is symmetric positive definite, sparse LU otherwise).
 
-Every method also takes, per step, point springs to the ground whose force
-``-U diag(k) U^T u`` is part of the end-of-step load (:class:`PointSprings`):
-an interface stiffness a coupled partner provides (the linearised wheel-rail
-contact). The implicit methods treat it as stiffness at their solve point
-(rank-``m`` Woodbury update of the factorised matrix: a constant spring gives
-exactly the integrator of ``K + U k U^T``); the explicit method evaluates it at
-its explicit end-of-step displacement.
+Every method also takes, per step, point spring-dampers to the ground whose
+force ``-U (diag(k) U^T u + diag(c) U^T v)`` is part of the end-of-step load
+(:class:`PointSprings`): an interface Jacobian a coupled partner provides (the
+linearised wheel-rail contact). The implicit methods treat it as stiffness and
+damping at their solve point (rank-``m`` Woodbury update of the factorised
+matrix with the effective coefficient ``k + c1 c``, ``c1`` the method's factor
+on ``C``: a constant spring-damper gives exactly the integrator of
+``K + U k U^T``, ``C + U c U^T``); the explicit method evaluates it at its
+explicit end-of-step state.
 """
 
 from __future__ import annotations
@@ -120,27 +122,34 @@ class _Implicit(Integrator):
 
     def _prepare(self, c0: float, c1: float, B_blocks) -> None:
         self._solve = factorize(self.K + c0 * self.M + c1 * self.C)
+        self._c1 = c1  #: effective-matrix coefficient of C (a damper c adds c1 c to the stiffness)
         self._columns = ColumnCache(self._solve, self.K.shape[0])
         self._coef = np.array(B_blocks, dtype=float).T  # rows: M, C; columns: u, v, a
 
     #: the equation is solved at t + load_weight h (Wilson's theta), with the load interpolated linearly
     load_weight = 1.0
 
-    def _rhs(self, F) -> np.ndarray:
+    def _rhs(self, F, springs=None) -> np.ndarray:
         wm, wc = self._coef @ np.stack([self.u, self.v, self.a])
-        return F + self.M @ wm + self.C @ wc
+        b = F + self.M @ wm + self.C @ wc
+        if springs is not None and springs.damped:  # the dampers' share of C: U diag(c) U^T wc
+            b += springs.spread(springs.c_Ns_m * springs.gather(wc), len(b))
+        return b
 
     def step(self, F_next, springs=None):
         F_next = np.asarray(F_next, dtype=float)
         if springs is None:
             x = self._solve(self._rhs(self.F + self.load_weight * (F_next - self.F)))
-        else:
-            # the springs are stiffness at the solve point (as if assembled into K); the start load without
-            # their force at u_n keeps a constant spring identical to the monolithic integrator
-            F0 = self.F - springs.force(self.u)
-            x = woodbury_solve(self._solve, self._columns, self._rhs(F0 + self.load_weight * (F_next - F0)), springs)
-        u_end = self._end_displacement(x)
-        self._finish(x, u_end, F_next if springs is None else F_next + springs.force(u_end))
+            self._finish(x, self._end_displacement(x), F_next)
+            return
+        # stiffness and damping at the solve point (as if in K and C: effective coefficient k + c1 c); the start
+        # load without their force at (u_n, v_n) keeps a constant spring-damper identical to the monolithic one
+        F0 = self.F - springs.force(self.u, self.v)
+        d = springs.k_N_m + self._c1 * springs.c_Ns_m if springs.damped else None
+        b = self._rhs(F0 + self.load_weight * (F_next - F0), springs)
+        x = woodbury_solve(self._solve, self._columns, b, springs, d)
+        self._finish(x, self._end_displacement(x), F_next)
+        self.F = F_next + springs.force(self.u, self.v)  # total load: the springs' at the end of the step
 
     def _end_displacement(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         """Displacement at the end of the step from the solved unknown ``x`` (affine)."""
@@ -243,8 +252,8 @@ class ZhaiExplicit(Integrator):
         ap = self.a if self.a_prev is None else self.a_prev
         u_new = self.u + h * self.v + (0.5 + psi) * h * h * self.a - psi * h * h * ap
         v_new = self.v + (1 + phi) * h * self.a - phi * h * ap
-        if springs is not None:  # explicit: the end displacement does not depend on the end load
-            F_next = F_next + springs.force(u_new)
+        if springs is not None:  # explicit: the end state does not depend on the end load
+            F_next = F_next + springs.force(u_new, v_new)
         a_new = self._minv * (F_next - self.C @ v_new - self.K @ u_new)
         self.a_prev, self.a = self.a, a_new
         self.u, self.v, self.F = u_new, v_new, np.asarray(F_next, dtype=float)

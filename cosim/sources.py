@@ -3,7 +3,9 @@
 Both are participants with the same coupling outputs (``contact_x_m``,
 ``contact_force_N``); the vehicle also takes the rail state back and, with
 ``coupling.contact_jacobian`` (default), hands the track the tangent stiffness
-of its Hertz springs so that the track integrates the contact implicitly.
+of its Hertz springs so that the track integrates the contact implicitly (with
+``coupling.lateral_jacobian``, off by default, also the tangent of the lateral
+force: a creep damper and a geometric spring per wheel).
 """
 
 from __future__ import annotations
@@ -19,6 +21,9 @@ RAIL_STATE = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 VERTICAL = ("rail_z_m", "rail_vz_m_s")
 #: the vehicle's interface Jacobian of its vertical contact force (the track integrates that spring implicitly)
 CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m")
+#: ... and of its lateral force (creep damper and geometric spring; ``coupling.lateral_jacobian``)
+LATERAL_JACOBIAN = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
+                    "contact_reference_vy_m_s")
 
 #: Largest master step for the staggered vehicle-track coupling WITHOUT the contact Jacobian
 #: (``coupling.contact_jacobian: false``), measured for the default CRH380A set on the default track
@@ -63,7 +68,9 @@ def make_source(scene) -> Source:
     lo, hi = 0.5 * cfg.track.sleeper_spacing_m, (scene.n_sleepers - 0.5) * cfg.track.sleeper_spacing_m
     veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", track_length_m=hi - lo)
     back = [Exchange("track", k, "source", k) for k in RAIL_STATE]
-    jacobian = [Exchange("source", k, "track", k) for k in CONTACT_JACOBIAN] if cfg.coupling.contact_jacobian else []
+    declared = (CONTACT_JACOBIAN + (LATERAL_JACOBIAN if cfg.coupling.lateral_jacobian else ())
+                if cfg.coupling.contact_jacobian else ())
+    jacobian = [Exchange("source", k, "track", k) for k in declared]
     return Source(veh, np.tile([0, 1], veh.n_wheels // 2), True, to_track + jacobian + back, True,
                   iterated=[to_track[1]])
 

@@ -127,17 +127,13 @@ def _chain(n=12):
     return sp.diags(np.linspace(1.0, 2.0, n)), 2e-3 * K, K
 
 
-def test_point_springs_match_springs_in_the_stiffness():
-    # Constant point springs handed to step() (Woodbury update of the factorised matrix in the implicit methods,
-    # explicit in Zhai's) are the same linear system as the springs assembled into K: agreement to round-off
-    # (1e-9 relative over 60 steps of a forced, damped chain).
-    from cosim.integrators import PointSprings
-
+def _assert_point_springs_are_assembled(s) -> None:
+    """60 steps of the forced, damped chain: ``s`` handed to step() vs ``s`` assembled into K and C, 1e-9."""
     M, C, K = _chain()
     n, h = M.shape[0], 2e-3
-    s = PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, 0.0]))
     for method in ("newmark", "wilson", "zhai"):
-        ref, new = make_integrator(method, M, C, K + s.stiffness(n), h), make_integrator(method, M, C, K, h)
+        ref = make_integrator(method, M, C + s.damping(n), K + s.stiffness(n), h)
+        new = make_integrator(method, M, C, K, h)
         ref.initialize(np.zeros(n), np.zeros(n), np.zeros(n))
         new.initialize(np.zeros(n), np.zeros(n), np.zeros(n))
         for i in range(1, 61):
@@ -147,3 +143,26 @@ def test_point_springs_match_springs_in_the_stiffness():
             new.step(F, s)
         np.testing.assert_allclose(new.u, ref.u, rtol=1e-9, atol=1e-9 * np.abs(ref.u).max(), err_msg=method)
         np.testing.assert_allclose(new.v, ref.v, rtol=1e-9, atol=1e-9 * np.abs(ref.v).max(), err_msg=method)
+
+
+def test_point_springs_match_springs_in_the_stiffness():
+    # Constant point springs handed to step() (Woodbury update of the factorised matrix in the implicit methods,
+    # explicit in Zhai's) are the same linear system as the springs assembled into K: agreement to round-off
+    # (1e-9 relative over 60 steps of a forced, damped chain).
+    from cosim.integrators import PointSprings
+
+    _assert_point_springs_are_assembled(
+        PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, 0.0])))
+
+
+def test_point_spring_dampers_match_the_assembled_system():
+    # Constant point spring-dampers (the lateral contact: a creep damper and a geometric spring, one of them
+    # negative) via the Woodbury update with the effective coefficient k + c1 c (Newmark c1 = gamma / (beta h),
+    # Wilson the theta point's 3 / (theta h)) are the integrator of K + U k U^T, C + U c U^T: agreement to
+    # round-off (1e-9 relative over 60 steps), as for the springs alone.
+    from cosim.integrators import PointSprings
+
+    _assert_point_springs_are_assembled(
+        PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, -2e3]),
+                     np.array([40.0, 150.0])))
+

@@ -44,3 +44,29 @@ def test_elastic_track_softens_dynamic_loads():
     # bound 0.85)
     assert np.std(elastic - P.static_wheel_load_N) < 0.85 * np.std(rigid - P.static_wheel_load_N)
     assert np.all(np.isfinite(elastic)) and elastic.min() > 0.0
+
+
+def test_lateral_tangent_predicts_the_lateral_force():
+    # The lateral interface Jacobian (contact_lateral_stiffness / damping, central differences of the contact
+    # model) predicts the change of the lateral force on the rail for a finite rail shift (2 um) and rail
+    # velocity (2 mm/s) to 1 % (the remainder is the second-order term; the loads change by ~1 % only). Without
+    # saturation the creep term is linear in the rail velocity: the damping is f22 (N/N0)^(2/3) cos^2(delta)/V
+    # exactly (1e-6 relative: rounding of the differences).
+    irr = Irregularity.from_spectrum("german_low", 600.0, 1.0, 80.0, seed=5)
+    for saturation in (True, False):
+        veh = VehicleParticipant(P, 300.0, irr, x_lead0_m=30.0, saturation=saturation)
+        veh.initialize()
+        for _ in range(200):
+            veh.advance(1e-4)
+        out = veh.get_outputs()
+        k, c = out["contact_lateral_stiffness_N_m"], out["contact_lateral_damping_Ns_m"]
+        for name, step, tangent in (("rail_y_m", 2e-6, k), ("rail_vy_m_s", 2e-3, c)):
+            veh.set_inputs({name: np.full(8, step)})
+            change = veh.get_outputs()["lateral_force_N"] - out["lateral_force_N"]
+            veh.set_inputs({name: np.zeros(8)})
+            np.testing.assert_allclose(change, -tangent * step, rtol=0.01, atol=0.01 * np.abs(tangent * step).max())
+        if not saturation:
+            m = veh.model
+            cont = m.forces(veh.q, veh.v, veh.t_s, veh._rail)[1]
+            f22 = m.kalker0[1] * np.cbrt(cont["normal"] / m.n0) ** 2
+            np.testing.assert_allclose(c, f22 * np.cos(cont["delta"]) ** 2 / m.speed_m_s, rtol=1e-6)

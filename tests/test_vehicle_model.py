@@ -127,8 +127,11 @@ def test_outputs_shapes_and_save_restore():
     out = veh.get_outputs()
     shapes = {"contact_x_m": (8,), "contact_force_N": (8, 3), "wheel_load_N": (8,), "lateral_force_N": (8,),
               "creep_force_N": (8, 2), "carbody_acc_m_s2": (3, 2), "wheelset_y_m": (4,),
-              "contact_stiffness_N_m": (8,), "contact_reference_z_m": (8,)}
-    assert {k: np.shape(v) for k, v in out.items()} == shapes
+              "contact_stiffness_N_m": (8,), "contact_reference_z_m": (8,), "contact_lateral_stiffness_N_m": (8,),
+              "contact_lateral_damping_Ns_m": (8,), "contact_reference_y_m": (8,), "contact_reference_vy_m_s": (8,)}
+    # the lateral tangent is computed on first access (not among the items before)
+    assert {k: np.shape(out[k]) for k in veh.output_names} == shapes
+    assert set(out) | {"contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m"} == set(shapes)
     assert out["contact_x_m"][0] == 40.0 and out["contact_x_m"][-1] == pytest.approx(40.0 - 20.0)
     s = veh.save_state()
     for _ in range(20):

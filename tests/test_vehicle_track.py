@@ -82,8 +82,9 @@ def test_default_step_agrees_with_small_step(irregular_runs):
 
 def test_order_of_convergence(irregular_runs):
     # Successive differences max|P(h) - P(h/2)| (all wheels, common times) for h = 1e-4, 5e-5, 2.5e-5 fall as a
-    # power of h; the fitted order is 1.64 (measured; close to 2 on the perfect track at small steps, where the
-    # still lagged lateral exchange is idle). Bound: > 1.3, clearly above the lagged scheme's first order; and
+    # power of h; the fitted order is 1.64 (measured; 1.64 also with coupling.lateral_jacobian, 1.82 with the
+    # rails' lateral state not fed back at all, docs/vehicle.md). Bound: > 1.3, clearly above the lagged
+    # scheme's first order; and
     # the new scheme at 2.5e-5 s is more than 5x closer to the reference than the lagged one at the same step
     # (max history difference 0.20 vs 5.0 kN measured).
     h = np.array(STEPS[:-1])
@@ -100,15 +101,18 @@ def test_vehicle_and_loads_exclusive():
         load_scene("configs/vehicle_track.yaml", ["loads.wheels=[{vertical_N: 1000}]"])
 
 
-def _force_mismatch(overrides) -> float:
-    """Largest |force the track applied - wheel load the vehicle then computes| over 120 steps / static load."""
+def _force_mismatch(overrides, lateral: bool = False) -> float:
+    """Largest |force the track applied - force the vehicle then computes| over 120 steps / static load
+    (vertical: the wheel load; ``lateral``: the lateral force on the rail)."""
     sim = Simulation(load_scene("configs/vehicle_track.yaml", ["run_length_m=1.0", *overrides]))
     sim.initialize()
     worst = 0.0
     for _ in range(120):
         sim.scheme.step(sim.scene.cfg.dt_s)
-        applied = -sim.track.get_outputs()["contact_force_applied_N"][:, 2]
-        worst = max(worst, np.abs(applied - sim.source.get_outputs()["wheel_load_N"]).max())
+        applied = sim.track.get_outputs()["contact_force_applied_N"]
+        out = sim.source.get_outputs()
+        seen = out["lateral_force_N"] - applied[:, 1] if lateral else out["wheel_load_N"] + applied[:, 2]
+        worst = max(worst, np.abs(seen).max())
     return worst / sim.source.static_wheel_loads_N()[0]
 
 
@@ -119,3 +123,15 @@ def test_track_applies_the_force_the_vehicle_then_sees():
     # bound 3 %. The lagged exchange applies the start-of-step force: 13 % off at 4e-5 s (measured), bound > 5 %.
     assert _force_mismatch([]) < 0.03
     assert _force_mismatch(["dt_s=4e-5", "coupling.contact_jacobian=false"]) > 0.05
+
+
+def test_lateral_jacobian_option():
+    # coupling.lateral_jacobian (off by default): the track carries the vehicle's lateral creep damper and
+    # geometric spring implicitly. The applied and the then-computed lateral forces differ less (measured
+    # 1.31 vs 1.54 kN at 1e-4 s, 2.02 vs 2.37 % of the static load), but only by ~15 %: most of the lateral
+    # mismatch is the lateral force's dependence on the rail's VERTICAL deflection (d f_y / d z ~ 2e7-1e8 N/m
+    # through the normal load vs d f_y / d y ~ 1e6-1e7 N/m), which stays lagged. Bound: at least 5 % smaller;
+    # the vertical mismatch is unchanged (measured 1.52 % both ways; bound 3 %, as above).
+    on = ["coupling.lateral_jacobian=true"]
+    assert _force_mismatch(on, lateral=True) < 0.95 * _force_mismatch([], lateral=True)
+    assert _force_mismatch(on) < 0.03

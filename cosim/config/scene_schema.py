@@ -119,6 +119,9 @@ COUPLING = Section("coupling", (
     Key("contact_jacobian", bool, True, "-", doc="vehicle scenes: pass the Hertz tangent stiffness with the contact "
                                                  "force so the track integrates the contact spring implicitly "
                                                  "(false: lagged force, stable only at dt_s <= 4e-5 s)"),
+    Key("lateral_jacobian", bool, False, "-", doc="with contact_jacobian: also pass the tangent of the lateral "
+                                                  "contact force (creep damper, geometric spring) so the track "
+                                                  "integrates it implicitly (false: lateral force lagged)"),
 ), doc="how participants exchange data each step")
 
 OBSERVE = Section("observation", (

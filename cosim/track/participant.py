@@ -17,6 +17,11 @@ Inputs (set before each :meth:`advance`, valid at the END of the step):
     deflection at the contact. The spring ``k`` is integrated implicitly
     with the rails (rank-n update of the factorised matrix), so a stiff
     contact (Hertz) does not lag behind the rail by one step.
+``contact_lateral_stiffness_N_m``, ``contact_lateral_damping_Ns_m``,
+``contact_reference_y_m``, ``contact_reference_vy_m_s`` (n,)
+    The same for the lateral force at the rail head (default 0): ``f_y -
+    k_y (y - y_ref) - c_y (y' - y'_ref)``, a spring-damper integrated
+    implicitly in the lateral subsystem.
 
 Outputs: ``contact_force_applied_N`` (n, 3), the force actually applied at
 the end of the step (with the interface spring at the solved deflection);
@@ -36,6 +41,10 @@ from ..participant import Participant
 from .assembly import Anchors, build_lateral, build_vertical
 from .interp import RailPoints
 from .layout import Layout
+
+#: optional inputs: the interface Jacobian of the lateral contact force (spring-damper at the rail head)
+LATERAL_JACOBIAN = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
+                    "contact_reference_vy_m_s")
 
 
 class TrackParticipant(Participant):
@@ -58,6 +67,7 @@ class TrackParticipant(Participant):
     """
 
     input_names = ("contact_x_m", "contact_force_N", "contact_stiffness_N_m", "contact_reference_z_m",
+                   *LATERAL_JACOBIAN,
                    "dem_reaction_N", "dem_reaction_torque_Nm",
                    "dem_block_force_N", "anchor_z_m", "anchor_vz_m_s")
     output_names = ("contact_force_applied_N", "rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s",
@@ -89,12 +99,13 @@ class TrackParticipant(Participant):
         n = len(self.contact_rails)
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
                         "contact_stiffness_N_m": np.zeros(n), "contact_reference_z_m": np.zeros(n),
+                        **{k: np.zeros(n) for k in LATERAL_JACOBIAN},
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2)),
                         "anchor_z_m": np.zeros(len(self.anchors)), "anchor_vz_m_s": np.zeros(len(self.anchors))}
         self._points = None
-        self._springs = None
+        self._springs = {}
         self._outputs = None  # outputs of the current state and inputs (several partners read them per step)
         self.neighbour_blocks = self._neighbour_blocks()
 
@@ -129,9 +140,11 @@ class TrackParticipant(Participant):
             self._inputs[k] = np.array(v, dtype=float).reshape(self._inputs[k].shape)
         if "contact_x_m" in inputs:
             self._points = None
-            self._springs = None
+            self._springs = {}
         if "contact_stiffness_N_m" in inputs:
-            self._springs = None
+            self._springs.pop("vertical", None)
+        if inputs.keys() & {"contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m"}:
+            self._springs.pop("lateral", None)
 
     def points(self, sub) -> RailPoints:
         """Shape-function weights at the current contact positions (cached until they move)."""
@@ -142,14 +155,22 @@ class TrackParticipant(Participant):
         return self._points[sub.name]
 
     def springs(self, sub) -> PointSprings | None:
-        """The contact interface springs of subsystem ``sub`` (vertical only; ``None`` if all are zero)."""
-        k = self._inputs["contact_stiffness_N_m"]
-        if sub.name != "vertical" or not k.any():
+        """The contact interface springs (dampers) of subsystem ``sub`` (``None`` if all are zero)."""
+        if sub.name == "vertical":
+            k, c = self._inputs["contact_stiffness_N_m"], None
+        else:
+            k, c = self._inputs["contact_lateral_stiffness_N_m"], self._inputs["contact_lateral_damping_Ns_m"]
+        if not (k.any() or (c is not None and c.any())):
             return None
-        if self._springs is None:
+        if sub.name not in self._springs:
             pts = self.points(sub)
-            self._springs = PointSprings(pts.bend_dofs, pts.bend_w, k.copy())
-        return self._springs
+            if c is None:
+                self._springs[sub.name] = PointSprings(pts.bend_dofs, pts.bend_w, k.copy())
+            else:  # at the rail head: y = bending - hr torsion
+                dofs = np.hstack([pts.bend_dofs, pts.tors_dofs])
+                weights = np.hstack([pts.bend_w, -self.hr_m * pts.tors_w])
+                self._springs[sub.name] = PointSprings(dofs, weights, k.copy(), c.copy())
+        return self._springs[sub.name]
 
     def _load(self, sub) -> np.ndarray:
         F = np.zeros(sub.n_dofs)
@@ -163,8 +184,11 @@ class TrackParticipant(Participant):
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
             nb = self.neighbour_blocks
             np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
-        else:  # lateral force at the rail head, hr above the shear centre
-            pts.add_forces(F, f[:, 1], moment=-self.hr_m * f[:, 1])
+        else:  # lateral force at the rail head, hr above the shear centre, with the spring-damper's preload
+            inp = self._inputs
+            fy = (f[:, 1] + inp["contact_lateral_stiffness_N_m"] * inp["contact_reference_y_m"]
+                  + inp["contact_lateral_damping_Ns_m"] * inp["contact_reference_vy_m_s"])
+            pts.add_forces(F, fy, moment=-self.hr_m * fy)
             np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
         sl = self._anchor_slice(sub)  # external points pull their springs: b (k w + c w')
         sub.anchors.load(F, self._inputs["anchor_z_m"][sl], self._inputs["anchor_vz_m_s"][sl])
@@ -177,9 +201,9 @@ class TrackParticipant(Participant):
             F, springs = self._load(sub), self.springs(sub)
             K = sub.K if springs is None else sub.K + springs.stiffness(sub.n_dofs)
             u0 = np.asarray(spla.spsolve(K.tocsc(), F)).reshape(-1)
-            # the integrator's load is the total external force (the springs' at u0 included)
+            # the integrator's load is the total external force (the springs' at u0, at rest, included)
             self.integrators[sub.name].initialize(u0, np.zeros_like(u0),
-                                                  F if springs is None else F + springs.force(u0))
+                                                  F if springs is None else F + springs.force(u0, 0 * u0))
 
     def _advance(self, dt_s):
         self._outputs = None
@@ -205,6 +229,10 @@ class TrackParticipant(Participant):
             pl = self.points(self.lateral)
             out["rail_y_m"] = pl.bending(L.u) - self.hr_m * pl.torsion(L.u)
             out["rail_vy_m_s"] = pl.bending(L.v) - self.hr_m * pl.torsion(L.v)
+            inp = self._inputs
+            applied[:, 1] -= (inp["contact_lateral_stiffness_N_m"] * (out["rail_y_m"] - inp["contact_reference_y_m"])
+                              + inp["contact_lateral_damping_Ns_m"]
+                              * (out["rail_vy_m_s"] - inp["contact_reference_vy_m_s"]))
         else:
             out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(self.contact_rails))
         out.update(self.dem_sleeper_kinematics())
@@ -246,7 +274,7 @@ class TrackParticipant(Participant):
             self.integrators[k].set_state(s)
         self._inputs = {k: v.copy() for k, v in inputs.items()}
         self._points = None
-        self._springs = None
+        self._springs = {}
         self._outputs = None
 
     def _state_arrays(self):

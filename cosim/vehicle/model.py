@@ -179,6 +179,42 @@ class VehicleModel:
         f = np.concatenate([c["fx"], c["fy"], c["fz"], c["mz"], c["r"] * c["fx"], c["r"] * c["fy"]])
         return self.f_static - self.K @ q - self.C @ v + self._b @ f, c
 
+    def lateral_tangent(self, q: np.ndarray, v: np.ndarray, t_s: float, rail: dict, eps_m: float = 1e-7,
+                        eps_m_s: float = 1e-5):
+        """Tangent of each wheel's lateral force with respect to its rail's lateral position and velocity.
+
+        Central differences of :meth:`contact`: each wheel's force depends on its own rail point only, so
+        one pair of evaluations per variable gives all 8 entries (saturation included; the cross terms with
+        the vertical contact are not part of it).
+
+        Parameters
+        ----------
+        q, v : ndarray, shape (38,)
+            Vehicle state.
+        t_s : float
+            Time (irregularity position), s.
+        rail : dict
+            Rail state at the contacts (as for :meth:`forces`).
+        eps_m, eps_m_s : float
+            Difference steps in the rail's lateral position (m) and velocity (m/s).
+
+        Returns
+        -------
+        k : ndarray, shape (8,)
+            ``d fy / d y_rail``, N/m (contact geometry, gravitational stiffness, flange; either sign).
+        c : ndarray, shape (8,)
+            ``d fy / d y_rail'``, N s/m (the creep damper, ~ f22 cos^2(delta) / V).
+            ``fy`` is the lateral force on the wheel, minus the force on the rail.
+        """
+        zr, yr, vyr = (a.ravel() for a in self.rail_state(t_s, rail))
+        kq, kv = self._lq @ q, self._lv @ v
+
+        def fy(dy, dv):
+            return self.contact(kq, kv, zr, yr + dy, vyr + dv)["fy"]
+
+        return ((fy(eps_m, 0.0) - fy(-eps_m, 0.0)) / (2 * eps_m),
+                (fy(0.0, eps_m_s) - fy(0.0, -eps_m_s)) / (2 * eps_m_s))
+
     def contact(self, kin_q, kin_v, zr, yr, vyr) -> dict:
         """Contact forces on the 8 wheels (global axes) from the wheel kinematics.
 

@@ -21,7 +21,12 @@ lateral displacement; ``contact_stiffness_N_m`` (8,) the tangent
 (8,) the rail deflection the outputs were computed with: together the
 interface Jacobian of ``contact_force_N``, which a track can integrate
 implicitly (the wheels' end-of-step positions do not depend on the
-end-of-step force in Zhai's explicit method).
+end-of-step force in Zhai's explicit method). Likewise for the lateral force:
+``contact_lateral_stiffness_N_m`` and ``contact_lateral_damping_Ns_m`` (8,),
+``-d f_y / d rail_y`` and ``-d f_y / d rail_vy`` of the force ON the rail
+(:meth:`VehicleModel.lateral_tangent`), about ``contact_reference_y_m`` and
+``contact_reference_vy_m_s`` (8,); computed on first access only (four
+extra contact evaluations), so a coupling that does not read them pays nothing.
 """
 
 from __future__ import annotations
@@ -35,9 +40,26 @@ from cosim.participant import Participant
 from . import dynamics as dyn
 from .model import VehicleModel
 
+LATERAL_TANGENT = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m")
 INPUTS = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 OUTPUTS = ("contact_x_m", "contact_force_N", "wheel_load_N", "lateral_force_N", "creep_force_N",
-           "carbody_acc_m_s2", "wheelset_y_m", "contact_stiffness_N_m", "contact_reference_z_m")
+           "carbody_acc_m_s2", "wheelset_y_m", "contact_stiffness_N_m", "contact_reference_z_m",
+           "contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
+           "contact_reference_vy_m_s")
+
+
+class _Outputs(dict):
+    """Output dict whose lateral-tangent entries are computed when first read (``tangent()`` -> (k, c))."""
+
+    def __init__(self, values: dict, tangent):
+        super().__init__(values)
+        self._tangent = tangent
+
+    def __missing__(self, key):
+        if key not in LATERAL_TANGENT:
+            raise KeyError(key)
+        self.update(zip(LATERAL_TANGENT, (t.copy() for t in self._tangent()), strict=True))
+        return self[key]
 
 
 class VehicleParticipant(Participant):
@@ -167,11 +189,20 @@ class VehicleParticipant(Participant):
             gen, c = self.model.forces(self.q, self.v, self.t_s, self._rail)
             self._cache = (gen * self.model.minv, c)
         acc, c = self._cache
+
+        state = (self.q, self.v, self.t_s, dict(self._rail))  # the state now (q, v and rail arrays are replaced,
+        # never modified in place), whenever the tangent is read
+
+        def tangent():  # once per state
+            if "tangent" not in c:
+                c["tangent"] = self.model.lateral_tangent(*state)
+            return c["tangent"]
+
         on_wheel = np.stack([c["fx"], c["fy"], c["fz"]], axis=-1).reshape(8, 3)
         xb = self.params.half_bogie_distance_m
         az = acc[2] - np.array([0.0, xb, -xb]) * acc[4]
         ay = acc[1] + np.array([0.0, xb, -xb]) * acc[5]
-        return {
+        return _Outputs({
             "contact_x_m": self.contact_x_m(),
             "contact_force_N": -on_wheel,
             "wheel_load_N": on_wheel[:, 2].copy(),
@@ -181,7 +212,9 @@ class VehicleParticipant(Participant):
             "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
             "contact_stiffness_N_m": c["k_z"].copy(),
             "contact_reference_z_m": self._rail["rail_z_m"].copy(),
-        }
+            "contact_reference_y_m": self._rail["rail_y_m"].copy(),
+            "contact_reference_vy_m_s": self._rail["rail_vy_m_s"].copy(),
+        }, tangent)
 
     def _save_state(self):
         return (self.q.copy(), self.v.copy(), self.a_prev.copy(), {k: v.copy() for k, v in self._rail.items()})
