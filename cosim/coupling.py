@@ -59,6 +59,9 @@ class CouplingScheme:
         self.exchanges = list(exchanges)
         self.init_order = [p.name for p in self.participants] if init_order is None else list(init_order)
         self.steps = 0
+        self._order = order = {p.name: i for i, p in enumerate(self.participants)}
+        late = {e.target for e in self.exchanges if order[e.source] > order[e.target]}
+        self._late = [p for p in self.participants if p.name in late]  # fed again after each step (_sync)
 
     def feed(self, target: Participant, override: dict | None = None) -> None:
         """Set ``target``'s inputs from its sources' current outputs."""
@@ -89,11 +92,8 @@ class CouplingScheme:
 
     def _sync(self) -> None:
         """Feed every participant that takes data from a later one in the execution order."""
-        order = {p.name: i for i, p in enumerate(self.participants)}
-        late = {e.target for e in self.exchanges if order[e.source] > order[e.target]}
-        for p in self.participants:
-            if p.name in late:
-                self.feed(p)
+        for p in self._late:
+            self.feed(p)
 
     def step(self, dt_s: float) -> StepInfo:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -180,7 +180,7 @@ class ImplicitScheme(CouplingScheme):
             self.steps += 1
             return StepInfo(1, 0.0, True)
         saved = [p.save_state() for p in self.participants]
-        order = {p.name: i for i, p in enumerate(self.participants)}
+        order = self._order
         backward = [e for e in self.exchanges if order[e.source] > order[e.target] and e not in self.iterated]
         parts = self._current()
         shapes = [a.shape for a in parts]

@@ -21,7 +21,7 @@ import numpy as np
 from .config.schema import Key, ListOf, Section
 from .coupling import Exchange
 from .errors import ConfigError, Problem
-from .fdm_support import DEM_KINEMATICS, SleeperBottom
+from .fdm_support import DEM_KINEMATICS, SleeperBottom, patch_operator
 from .participant import Participant
 
 F = float
@@ -185,7 +185,7 @@ class FdmZone(Participant):
                     else:
                         W[i, kp[j]] = 1.0
                 if W.any():
-                    entries.append((group, W, _patch_operator(body, group), axis))
+                    entries.append((group, W, patch_operator(body, group), axis))
             self.parts.append((body, entries))
         self.u, self.v = np.zeros(self.n), np.zeros(self.n)
         self.mean_force = np.zeros(self.n)
@@ -249,28 +249,6 @@ class FdmZone(Participant):
 
     def _state_arrays(self):
         return tuple(a for body, _ in self.parts for a in body.solver.state_arrays())
-
-
-def _patch_operator(body, group):
-    """(face, P): sparse P averaging the face's cells over each patch of ``group`` (all on one face)."""
-    import scipy.sparse as sp
-
-    solver = body.solver
-    patches = [solver.patches[name] for name in body.groups[group]]
-    face = patches[0].face
-    if any(p.face != face for p in patches):
-        raise ValueError(f"patches of group {group} lie on several faces")
-    shape = solver._face_shape[face]
-    rows, cols = [], []
-    for i, p in enumerate(patches):
-        mask = np.zeros(shape, bool)
-        mask[p.index] = True
-        idx = np.flatnonzero(mask)
-        rows += [i] * len(idx)
-        cols += list(idx)
-    counts = np.bincount(rows, minlength=len(patches))
-    vals = 1.0 / counts[rows]
-    return face, sp.csr_matrix((vals, (rows, cols)), shape=(len(patches), int(np.prod(shape))))
 
 
 def make_fdm(scene, track):

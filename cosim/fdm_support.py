@@ -40,15 +40,13 @@ class SleeperBottom:
     """
 
     def __init__(self, body, on_dem, strip_y_m, lateral_k_N_m: float, lateral_c_Ns_m: float, height_m: float):
-        from .fdm_scene import _patch_operator
-
         self.body = body
         self.on_dem = np.asarray(on_dem, bool)
         self.ns = len(strip_y_m)
         self.y = np.asarray(strip_y_m, float) - np.mean(strip_y_m)
         self.k, self.c = lateral_k_N_m / self.ns, lateral_c_Ns_m / self.ns
         self.h = height_m
-        self.face, self.P = _patch_operator(body, "bottom")
+        self.face, self.P = patch_operator(body, "bottom")
         self.reaction = np.zeros((int(self.on_dem.sum()), 3))
         self.torque = np.zeros((int(self.on_dem.sum()), 3))
 
@@ -96,3 +94,25 @@ class SleeperBottom:
             rot[:, 0] = roll
             out[lin], out[ang] = trans, rot
         return out
+
+
+def patch_operator(body, group):
+    """(face, P): sparse P averaging the face's cells over each patch of ``group`` (all on one face)."""
+    import scipy.sparse as sp
+
+    solver = body.solver
+    patches = [solver.patches[name] for name in body.groups[group]]
+    face = patches[0].face
+    if any(p.face != face for p in patches):
+        raise ValueError(f"patches of group {group} lie on several faces")
+    shape = solver._face_shape[face]
+    rows, cols = [], []
+    for i, p in enumerate(patches):
+        mask = np.zeros(shape, bool)
+        mask[p.index] = True
+        idx = np.flatnonzero(mask)
+        rows += [i] * len(idx)
+        cols += list(idx)
+    counts = np.bincount(rows, minlength=len(patches))
+    vals = 1.0 / counts[rows]
+    return face, sp.csr_matrix((vals, (rows, cols)), shape=(len(patches), int(np.prod(shape))))

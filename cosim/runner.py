@@ -72,7 +72,8 @@ class Simulation:
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
         fdm_parts, fdm_ex = make_fdm(scene, self.track)
         self.fdm = fdm_parts[0] if fdm_parts else None
-        if dem_parts and kinematics_source(scene) == "fdm":  # the FDM sleeper moves the DEM mesh: it goes first
+        self.fdm_moves_dem = bool(dem_parts) and kinematics_source(scene) == "fdm"
+        if self.fdm_moves_dem:  # the FDM sleeper moves the DEM mesh: it goes first
             self.participants[2:2] = fdm_parts
         else:
             self.participants += fdm_parts
@@ -152,16 +153,15 @@ class Simulation:
         if self.is_vehicle:
             row.update({f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS})
         row.update({f"observe/{k}": v for k, v in self.probes.sample().items()})
+        fo = self.fdm.get_outputs() if self.fdm is not None else None
+        if fo is not None:
+            row["fdm/anchor_z_m"], row["fdm/anchor_force_N"] = fo["anchor_z_m"], fo["anchor_force_N"]
         if self.dem is not None:
             d = self.dem.get_outputs()
             row["dem/reaction_change_N"] = d["reaction_change_N"]
             row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
-            owner = self.fdm.get_outputs() if kinematics_source(self.scene) == "fdm" else \
-                self.track.dem_sleeper_kinematics()
+            owner = fo if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
             row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
-        if self.fdm is not None:
-            fo = self.fdm.get_outputs()
-            row["fdm/anchor_z_m"], row["fdm/anchor_force_N"] = fo["anchor_z_m"], fo["anchor_force_N"]
         if self.scene.cfg.coupling.scheme == "implicit":
             row["coupling/iterations"], row["coupling/residual"] = (0, 0.0) if info is None else (info.iterations,
                                                                                                info.residual)

@@ -16,14 +16,14 @@ import numpy as np
 
 from .coupling import Exchange
 from .loads import MovingLoads
+from .track.participant import LATERAL_JACOBIAN
 
 RAIL_STATE = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 VERTICAL = ("rail_z_m", "rail_vz_m_s")
 #: the vehicle's interface Jacobian of its vertical contact force (the track integrates that spring implicitly)
 CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m")
-#: ... and of its lateral force (creep damper and geometric spring; ``coupling.lateral_jacobian``)
-LATERAL_JACOBIAN = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
-                    "contact_reference_vy_m_s")
+# ... and of its lateral force (creep damper and geometric spring; ``coupling.lateral_jacobian``):
+# LATERAL_JACOBIAN, the names the track accepts
 
 #: Largest master step for the staggered vehicle-track coupling WITHOUT the contact Jacobian
 #: (``coupling.contact_jacobian: false``), measured for the default CRH380A set on the default track

@@ -17,8 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DemWorkerError
-from .mpi import SerialComm
+from .mpi import SerialComm, load_first
 
 LIB_NAMES = ("libliggghts.so.3", "libliggghts.so")
 INSTALL_HINT = "install it with: apt-get install -y liggghts libliggghts-dev"
@@ -36,16 +35,7 @@ def load_library(names: tuple[str, ...] = LIB_NAMES) -> ctypes.CDLL:
         If no LIGGGHTS library can be loaded; the message says how to install it.
     """
     env = os.environ.get("COSIM_LIGGGHTS_LIB")
-    names = (env,) if env else names
-    errors = []
-    for name in names:
-        try:
-            lib = ctypes.CDLL(name, mode=ctypes.RTLD_GLOBAL)
-            break
-        except OSError as exc:
-            errors.append(str(exc))
-    else:
-        raise DemWorkerError(f"LIGGGHTS library not found ({'; '.join(errors)}); {INSTALL_HINT}")
+    lib = load_first((env,) if env else names, INSTALL_HINT, "LIGGGHTS")
     vp, cp = ctypes.c_void_p, ctypes.c_char_p
     lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(cp), ctypes.POINTER(vp)]
     lib.lammps_open_no_mpi.restype = None

@@ -38,6 +38,20 @@ class SerialComm:
         """Nothing to do."""
 
 
+def load_first(names, hint: str, what: str) -> ctypes.CDLL:
+    """The first of ``names`` that loads, with ``RTLD_GLOBAL``; :class:`DemWorkerError` naming ``what`` and
+    ``hint`` (how to install it) if none does. Empty names are skipped."""
+    errors = []
+    for name in names:
+        if not name:
+            continue
+        try:
+            return ctypes.CDLL(name, mode=ctypes.RTLD_GLOBAL)
+        except OSError as exc:
+            errors.append(str(exc))
+    raise DemWorkerError(f"{what} library not found ({'; '.join(errors)}); {hint}")
+
+
 def load_libmpi(names: tuple[str, ...] = LIBMPI_NAMES) -> ctypes.CDLL:
     """Load libmpi with ``RTLD_GLOBAL`` (OpenMPI's plugins and libliggghts resolve against it).
 
@@ -46,18 +60,8 @@ def load_libmpi(names: tuple[str, ...] = LIBMPI_NAMES) -> ctypes.CDLL:
     DemWorkerError
         If no MPI library can be loaded.
     """
-    errors = []
-    for name in (os.environ.get("COSIM_MPI_LIB") or "",) + names:
-        if not name:
-            continue
-        try:
-            lib = ctypes.CDLL(name, mode=ctypes.RTLD_GLOBAL)
-            break
-        except OSError as exc:
-            errors.append(str(exc))
-    else:
-        raise DemWorkerError(f"MPI library not found ({'; '.join(errors)}); dem.ranks > 1 needs OpenMPI "
-                             "(apt-get install -y openmpi-bin)")
+    lib = load_first((os.environ.get("COSIM_MPI_LIB") or "",) + names,
+                     "dem.ranks > 1 needs OpenMPI (apt-get install -y openmpi-bin)", "MPI")
     vp, ip = ctypes.c_void_p, ctypes.POINTER(ctypes.c_int)
     lib.MPI_Init.argtypes = [vp, vp]
     lib.MPI_Initialized.argtypes = [ip]

@@ -77,18 +77,8 @@ def _newton(model, q, t_s, rail, tol_n, max_iter, fixed=()):
         if np.max(np.abs(f)) < tol_n:
             return q
         kt, _ = linearise(model, q, t_s, rail, eps_v=None)
-        q[free] += _newton_step(kt[np.ix_(free, free)], f)
+        q[free] += np.linalg.solve(kt[np.ix_(free, free)], f)
     raise RuntimeError(f"static equilibrium not found: residual {np.max(np.abs(f)):.3g} N after {max_iter} steps")
-
-
-def _newton_step(kt, f):
-    """``kt^-1 f``; the minimum-norm step when ``kt`` is singular (a profile-table tread whose contact angle
-    does not change with the lateral shift gives the vehicle no static lateral stiffness: any lateral
-    position in that range is an equilibrium, and the step leaves it unchanged)."""
-    try:
-        return np.linalg.solve(kt, f)
-    except np.linalg.LinAlgError:
-        return np.linalg.lstsq(kt, f, rcond=1e-12)[0]
 
 
 def follow_rails(model, t_s, rail) -> np.ndarray:
