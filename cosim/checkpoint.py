@@ -1,24 +1,33 @@
 """Checkpoints of the whole coupled state, and resuming from them.
 
 Every ``outputs.checkpoint_every_steps`` master steps the runner flushes the
-results and writes ``<results>.ckpt/``: ``state.pkl`` (every participant's
-``save_state()``, the step, the length of every results dataset) and, for a
-DEM scene, ``dem.restart`` (the worker's LIGGGHTS restart file). The pickle is
-a local file of this run, never sent over the wire. ``cosim run --resume
-RESULTS`` rebuilds the scene from the file's recorded config, restores every
-participant, truncates the datasets to the checkpoint and continues.
+results and writes ``<results>.ckpt/``: ``state.json`` + ``state.npz`` (every
+participant's ``save_state()``, the step, the objects and lengths of the
+results file; see :mod:`cosim.statefile`: JSON and raw arrays, no pickle) and,
+for a DEM scene, ``dem.restart`` (the worker's LIGGGHTS restart file).
+
+A checkpoint is one unit: it is written to ``<results>.ckpt.new/`` and renamed
+into place, so a crash keeps the previous checkpoint whole. Paths inside are
+relative to the checkpoint folder, so a moved results folder still resumes.
+``cosim run --resume RESULTS`` rebuilds the scene from the file's recorded
+config, restores every participant, removes what the file gained after the
+checkpoint and continues.
 """
 
 from __future__ import annotations
 
+import errno
 import os
-import pickle
 import shutil
 from pathlib import Path
 
 import h5py
 
-from .errors import CosimError
+from .errors import ConfigError, CosimError, DiskFullError, Problem
+from .statefile import load_tree, save_tree
+
+FORMAT = 1
+DEM_RESTART = "dem.restart"
 
 
 def checkpoint_dir(out_path) -> Path:
@@ -26,42 +35,118 @@ def checkpoint_dir(out_path) -> Path:
     return Path(str(out_path) + ".ckpt")
 
 
-def _dataset_lengths(f: h5py.File) -> dict[str, int]:
-    out = {}
-    f.visititems(lambda n, o: out.__setitem__(n, o.shape[0])
-                 if isinstance(o, h5py.Dataset) and o.maxshape and o.maxshape[0] is None else None)
-    return out
+def _sibling(d: Path, tag: str) -> Path:
+    return d.with_name(d.name + tag)
+
+
+def _objects(f: h5py.File) -> tuple[dict[str, int], list[str]]:
+    """Lengths of the extendable datasets and the names of every group and dataset."""
+    lengths, names = {}, []
+
+    def visit(name, obj):
+        names.append(name)
+        if isinstance(obj, h5py.Dataset) and obj.maxshape and obj.maxshape[0] is None:
+            lengths[name] = obj.shape[0]
+
+    f.visititems(visit)
+    return lengths, names
 
 
 def write_checkpoint(sim, rec, step: int, micro_done: int) -> None:
-    """Write the coupled state after master step ``step`` (atomically: a crash keeps the previous one)."""
+    """Write the coupled state after master step ``step`` as one unit (a crash keeps the previous one).
+
+    Raises
+    ------
+    DiskFullError
+        If the disk fills while writing (the partial checkpoint is removed, the previous one kept).
+    """
     rec.flush()
-    d = checkpoint_dir(rec.path)
-    d.mkdir(parents=True, exist_ok=True)
-    states = {}
-    for p in sim.participants:
-        state = p.save_state()
-        if p is sim.dem:
-            t, n, inner = state
-            shutil.copyfile(inner["path"], d / "dem.restart.tmp")
-            os.replace(d / "dem.restart.tmp", d / "dem.restart")
-            state = (t, n, {**inner, "path": str((d / "dem.restart").resolve())})
-        states[p.name] = state
-    payload = {"step": step, "lengths": _dataset_lengths(rec.file), "states": states, "micro_done": micro_done,
-               "scheme_steps": sim.scheme.steps}
-    with open(d / "state.pkl.tmp", "wb") as fh:
-        pickle.dump(payload, fh, protocol=pickle.HIGHEST_PROTOCOL)
-    os.replace(d / "state.pkl.tmp", d / "state.pkl")
+    final = checkpoint_dir(rec.path)
+    new = _sibling(final, ".new")
+    shutil.rmtree(new, ignore_errors=True)
+    try:
+        new.mkdir(parents=True)
+        states = {}
+        for p in sim.participants:
+            state = p.save_state()
+            if p is sim.dem:
+                t, n, inner = state
+                shutil.copyfile(inner["path"], new / DEM_RESTART)
+                state = (t, n, {**inner, "path": DEM_RESTART})
+            states[p.name] = state
+        lengths, names = _objects(rec.file)
+        save_tree({"format": FORMAT, "step": step, "lengths": lengths, "objects": names, "states": states,
+                   "micro_done": micro_done, "scheme_steps": sim.scheme.steps,
+                   "dem": None if sim.dem is None else sim.dem.name}, new / "state")
+        _swap(new, final)
+    except OSError as exc:
+        shutil.rmtree(new, ignore_errors=True)
+        if exc.errno == errno.ENOSPC:
+            raise DiskFullError(rec.path, step, f"writing the checkpoint {final}") from None
+        raise CosimError(f"cannot write the checkpoint {final} at step {step}: {exc}") from None
+
+
+def _swap(new: Path, final: Path) -> None:
+    old = _sibling(final, ".old")
+    shutil.rmtree(old, ignore_errors=True)
+    if final.exists():
+        os.replace(final, old)
+    os.replace(new, final)  # between the two renames the reader falls back to .old
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def clear_checkpoint(out_path) -> None:
+    """Remove the checkpoint of ``out_path`` (a new run into the same file)."""
+    d = checkpoint_dir(out_path)
+    for folder in (d, _sibling(d, ".new"), _sibling(d, ".old")):
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+def _current(out_path) -> Path | None:
+    d = checkpoint_dir(out_path)
+    return next((x for x in (d, _sibling(d, ".old")) if (x / "state.json").is_file()), None)
+
+
+def resume_problems(out_path) -> list[Problem]:
+    """Why the results file ``out_path`` cannot be resumed (``[]`` if it can)."""
+    try:
+        with h5py.File(out_path, "r") as f:
+            status = f.attrs.get("status")
+    except OSError as exc:
+        return [Problem("--resume", str(out_path), f"a readable cosim results file ({exc})")]
+    if status == "complete":
+        return [Problem("--resume", str(out_path), "the results of an unfinished run: this run is complete "
+                                                   "(status complete), there is nothing to resume")]
+    if _current(out_path) is None:
+        old = (checkpoint_dir(out_path) / "state.pkl").is_file()
+        why = ("its checkpoint is in the old pickle format, which cosim no longer reads (it can execute code)"
+               if old else f"{checkpoint_dir(out_path)} holds no checkpoint; set outputs.checkpoint_every_steps")
+        return [Problem("--resume", str(out_path), f"a results file with a checkpoint ({why})")]
+    return []
 
 
 def read_checkpoint(out_path) -> dict:
-    """The last checkpoint of a results file; :class:`CosimError` if there is none."""
-    path = checkpoint_dir(out_path) / "state.pkl"
-    if not path.is_file():
-        raise CosimError(f"{out_path}: no checkpoint to resume from ({path} is missing; set "
-                         "outputs.checkpoint_every_steps to write them)")
-    with open(path, "rb") as fh:
-        return pickle.load(fh)
+    """The last checkpoint of a results file, the DEM restart path made absolute.
+
+    Raises
+    ------
+    ConfigError
+        Under ``--resume`` if there is no checkpoint or it cannot be read.
+    """
+    problems = resume_problems(out_path)
+    if problems:
+        raise ConfigError(problems)
+    d = _current(out_path)
+    try:
+        ckpt = load_tree(d / "state")
+        if ckpt.get("format") != FORMAT:
+            raise ValueError(f"format {ckpt.get('format')!r}, expected {FORMAT}")
+        if ckpt["dem"] is not None:
+            inner = ckpt["states"][ckpt["dem"]][2]
+            inner["path"] = str((d / inner["path"]).resolve())
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        raise ConfigError([Problem("--resume", str(d), f"a readable cosim checkpoint ({exc})")]) from None
+    return ckpt
 
 
 def restore(sim, ckpt: dict) -> None:

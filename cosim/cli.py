@@ -14,6 +14,7 @@ import click
 
 from . import __version__
 from .errors import ConfigError, CosimError, Problem
+from .outpath import out_problems
 
 
 def _fail(exc: Exception, code: int) -> None:
@@ -40,18 +41,19 @@ def main() -> None:
               help="do nothing if OUT already holds a complete run of the same resolved scene")
 def run(config, out, overrides, quiet, skip_complete, resume):
     """Run the scene CONFIG and write an HDF5 results file (or continue one with --resume RESULTS)."""
-    from .config.scene import load_scene, scene_from_dict
+    from .config.scene import load_scene
     from .runner import is_complete
     from .runner import run as run_scene
 
     try:
         if resume:
-            scene, out = _resumed_scene(resume, scene_from_dict), resume
+            scene, out = _resumed_scene(resume, config, out, overrides)
         elif config is None:
             raise ConfigError([Problem("CONFIG", None, "give a scene file, or --resume RESULTS")])
         else:
             scene = load_scene(config, list(overrides))
             out = out or str(Path("runs") / (Path(config).stem + ".h5"))
+            _refuse(out_problems(out, config))
         if skip_complete and is_complete(out, scene):
             if not quiet:
                 click.echo(f"{out}: complete run of this scene exists, skipped")
@@ -71,16 +73,32 @@ def run(config, out, overrides, quiet, skip_complete, resume):
             click.echo(line)
 
 
-def _resumed_scene(results, scene_from_dict):
-    import h5py
-    import yaml
+def _refuse(problems: list[Problem]) -> None:
+    if problems:
+        raise ConfigError(problems)
 
-    try:
-        with h5py.File(results, "r") as f:
-            raw, source = yaml.safe_load(f.attrs["config_yaml"]), str(f.attrs.get("config_source", results))
-    except (OSError, KeyError) as exc:
-        raise ConfigError([Problem("--resume", results, f"a cosim results file ({exc})")]) from None
-    return scene_from_dict(raw, source=source)
+
+def _resumed_scene(results, config, out, overrides):
+    """The scene recorded in ``results`` (checked like a scene file), refusing extra scene arguments."""
+    from .checkpoint import resume_problems
+    from .config.scene import scene_from_dict
+    from .config.yamlread import parse_yaml
+    from .outpath import is_results_file
+
+    given = [("CONFIG", config), ("--set", list(overrides) or None), ("--out", out)]
+    _refuse([Problem(k, v, "not with --resume: a resumed run continues the scene recorded in RESULTS, into the "
+                           "same file (start a new run to change the scene)") for k, v in given if v])
+    if not is_results_file(results):
+        raise ConfigError([Problem("--resume", results, "a cosim results file (HDF5 with a recorded config)")])
+    import h5py
+
+    with h5py.File(results, "r") as f:
+        text, source = f.attrs["config_yaml"], str(f.attrs.get("config_source", results))
+    if not isinstance(text, str):
+        raise ConfigError([Problem("--resume", results, "a results file whose config_yaml attribute is text")])
+    raw = parse_yaml(text, f"--resume {results}: config_yaml", what="<recorded config>")
+    _refuse(resume_problems(results))
+    return scene_from_dict(raw, source=source), results
 
 
 @main.command()

@@ -32,7 +32,22 @@ class Problem:
     allowed: str
 
     def __str__(self) -> str:
-        return f"{self.key}: got {self.value!r}; {self.allowed}"
+        return f"{str(self.key)[:MAX_ECHO_CHARS]}: got {short_repr(self.value)}; {self.allowed}"
+
+
+#: longest echo of a value in a message (a YAML alias bomb once made a 63 MB one)
+MAX_ECHO_CHARS = 300
+
+
+def short_repr(value: object, limit: int = MAX_ECHO_CHARS) -> str:
+    """``repr(value)``, abbreviated inside nested containers and capped at ``limit`` characters."""
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 3, 8, 8, 8, 8
+    r.maxstring = r.maxother = r.maxlong = limit
+    text = r.repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
 
 
 class ConfigError(CosimError):
@@ -101,3 +116,25 @@ class DemWorkerError(CosimError):
         self.liggghts_error = liggghts_error
         text = message if liggghts_error is None else f"{message}\n  LIGGGHTS: {liggghts_error}"
         super().__init__(text)
+
+
+class DiskFullError(CosimError):
+    """The disk filled while writing results or a checkpoint.
+
+    Everything flushed before stays readable in the results file, whose
+    ``status`` is ``failed``.
+
+    Parameters
+    ----------
+    path : path-like
+        The results file.
+    step : int or None
+        Master step being recorded (``None`` if not known yet).
+    what : str
+        What was being written.
+    """
+
+    def __init__(self, path, step: int | None, what: str):
+        self.path, self.step, self.what = str(path), step, what
+        at = "" if step is None else f" at step {step}"
+        super().__init__(f"disk full{at} ({what}): {self.path} keeps every row flushed before, status failed")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .checkpoint import read_checkpoint, restore, write_checkpoint
+from .checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
 from .dem_link import MicroRecorder, kinematics_source, make_dem
 from .errors import ConfigError, Problem, StabilityError
@@ -21,7 +21,7 @@ from .fdm_scene import make_fdm
 from .progress import Progress
 from .provenance import metadata
 from .recorder import Recorder
-from .sources import VEHICLE_CHANNELS, make_source, settle, vehicle_dt_max_s
+from .sources import VEHICLE_CHANNELS, make_source, settle
 from .track.participant import TrackParticipant
 from .track.probes import TrackProbes
 
@@ -85,13 +85,7 @@ class Simulation:
 
     def _check_steps(self) -> None:
         """Refuse a master step above any participant's stability limit (before anything runs)."""
-        dt = self.scene.cfg.dt_s
-        limit = vehicle_dt_max_s(self.scene.cfg.coupling)
-        if self.is_vehicle and dt > limit:
-            how = "with" if self.scene.cfg.coupling.contact_jacobian else "without"
-            raise ConfigError([Problem("dt_s", dt, f"the vehicle-track coupling {how} the contact Jacobian is "
-                                                   f"verified only up to {limit:g} s (measured; docs/vehicle.md); "
-                                                   f"use dt_s <= {limit:g}")])
+        dt = self.scene.cfg.dt_s  # the vehicle-track limit is a scene check (cosim.config.checks)
         for p in self.participants:
             if dt > p.critical_dt:
                 err = StabilityError(p.name, dt, p.critical_dt)
@@ -213,14 +207,16 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
     cfg = scene.cfg
     ckpt = read_checkpoint(out_path) if resume else None
     if ckpt is None:
+        clear_checkpoint(out_path)
         rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
     else:
-        rec = Recorder.reopen(out_path, ckpt["lengths"], flush_every=cfg.outputs.flush_every_steps)
+        rec = Recorder.reopen(out_path, ckpt["lengths"], ckpt["objects"], flush_every=cfg.outputs.flush_every_steps)
     t_wall = time.perf_counter()
     status = "failed"
     try:
         if ckpt is None:
             sim.declare(rec)
+            rec.flush()  # the declared layout is on disk before a long set-up (DEM bed preparation)
         sim.initialize()
         micro = MicroRecorder(sim.dem, rec) if sim.dem is not None else None
         k0 = 0
@@ -233,6 +229,7 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
         ck_every = cfg.outputs.checkpoint_every_steps
         with Progress(n_steps - k0, cfg.dt_s, enabled=progress) as bar:
             for k in range(k0 + 1, n_steps + 1):
+                rec.step = k
                 info = sim.scheme.step(cfg.dt_s)
                 if k % every == 0:
                     rec.record(sim.row(info))

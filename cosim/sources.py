@@ -75,9 +75,9 @@ def make_source(scene) -> Source:
                   iterated=[to_track[1]])
 
 
-def vehicle_dt_max_s(coupling) -> float:
-    """Largest measured stable master step of the vehicle-track coupling for a scene's ``coupling`` section."""
-    return VEHICLE_TRACK_DT_MAX_S if coupling.contact_jacobian else VEHICLE_TRACK_LAGGED_DT_MAX_S
+def vehicle_dt_max_s(contact_jacobian: bool) -> float:
+    """Largest measured stable master step of the vehicle-track coupling (``coupling.contact_jacobian`` on/off)."""
+    return VEHICLE_TRACK_DT_MAX_S if contact_jacobian else VEHICLE_TRACK_LAGGED_DT_MAX_S
 
 
 def settle(track, source, exchanges, tol_N: float = 1.0, max_iter: int = 10) -> int:

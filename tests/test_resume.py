@@ -1,5 +1,6 @@
 """Checkpoints and cosim run --resume after the master is killed."""
 
+import json
 import os
 import signal
 import subprocess
@@ -25,17 +26,14 @@ def _cosim(*args, **kw):
 def _kill_after_checkpoint(args, out, min_step):
     p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", *args, "--out", str(out), "--quiet"],
                          start_new_session=True)
-    ck = out.parent / (out.name + ".ckpt") / "state.pkl"
+    ck = out.parent / (out.name + ".ckpt") / "state.json"
     deadline = time.time() + 300
     while time.time() < deadline:
-        if ck.exists():
-            import pickle
-
-            try:
-                if pickle.loads(ck.read_bytes())["step"] >= min_step:
-                    break
-            except Exception:  # noqa: BLE001 - being written
-                pass
+        try:
+            if json.loads(ck.read_text())["__dict__"]["step"] >= min_step:
+                break
+        except (OSError, ValueError, KeyError):  # not written yet, or being renamed into place
+            pass
         time.sleep(0.2)
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()

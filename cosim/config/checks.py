@@ -7,14 +7,15 @@ already invalid (``None``), so one bad key does not hide the others.
 from __future__ import annotations
 
 from ..errors import Problem
+from .dem_checks import dem_problems
 from .scene_schema import HISTORY_CHOICES
 
 
 def consistency_problems(r: dict) -> list[Problem]:
     """All cross-key problems of a resolved scene."""
     out: list[Problem] = []
-    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _needs_load, _vehicle, _dem,
-                  _fdm):
+    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _step_count, _needs_load,
+                  _vehicle, _vehicle_step, dem_problems, _fdm):
         try:
             out += check(r)
         except (TypeError, KeyError, AttributeError):
@@ -79,11 +80,37 @@ def _histories(r):
     return []
 
 
+def _duration(r):
+    return r["duration_s"] if r["duration_s"] is not None else r["run_length_m"] / (r["speed_kmh"] / 3.6)
+
+
 def _dt_vs_duration(r):
-    dur = r["duration_s"] if r["duration_s"] is not None else r["run_length_m"] / (r["speed_kmh"] / 3.6)
+    dur = _duration(r)
     if r["dt_s"] >= dur:
         return [Problem("dt_s", r["dt_s"], f"expected a step shorter than the simulated time ({dur:g} s)")]
     return []
+
+
+def _step_count(r):
+    dur = _duration(r)
+    n = dur / r["dt_s"]
+    if n > r["max_steps"]:
+        return [Problem("dt_s", r["dt_s"], f"a step giving at most max_steps = {r['max_steps']} master steps over the "
+                                           f"{dur:.4g} s simulated (this one gives {n:.3g}); raise max_steps to run "
+                                           "it anyway")]
+    return []
+
+
+def _vehicle_step(r):
+    from ..sources import vehicle_dt_max_s
+
+    jac = r["coupling"]["contact_jacobian"]
+    limit = vehicle_dt_max_s(jac)
+    if not r.get("vehicle") or r["dt_s"] <= limit:
+        return []
+    how = "with" if jac else "without"
+    return [Problem("dt_s", r["dt_s"], f"the vehicle-track coupling {how} the contact Jacobian is verified only up "
+                                       f"to {limit:g} s (measured; docs/vehicle.md); use dt_s <= {limit:g}")]
 
 
 def _needs_load(r):
@@ -121,47 +148,6 @@ def _vehicle_axle_span(v):
     except Exception:  # noqa: BLE001 - a bad file is reported by validate_vehicle_section
         return None
     return 2 * (p.half_bogie_distance_m + p.half_wheelbase_m)
-
-
-def _dem(r):
-    zones = r["track"]["zones"]
-    n_dem = sum(z["sleepers"] for z in zones if z["ballast"] == "dem")
-    out = []
-    if n_dem > 1:
-        out.append(Problem("track.zones", f"{n_dem} sleepers with ballast: dem",
-                           "at most one DEM-supported sleeper per scene in this build (a zone of 1 sleeper)"))
-    fdm_dem = [i for i, z in enumerate(zones) if z["ballast"] == "dem" and z["sleeper"] == "fdm"]
-    for i in fdm_dem:
-        out += _fdm_on_dem(r, i)
-    if n_dem and r.get("dem"):
-        from ..dem.schema import bed_params
-        from ..errors import ConfigError
-
-        try:
-            bed_params(r["dem"], r["seed"]).validate()
-        except ConfigError as exc:
-            out += exc.problems
-    return out
-
-
-def _fdm_on_dem(r, i):
-    """An FDM sleeper on the DEM bed: the bed's (rigid) sleeper mesh must have the FDM sleeper's size, and
-    the block coupling needs the track's rigid DEM sleeper."""
-    from ..dem.params import BedParams
-    from ..dem.schema import bed_params
-
-    out = []
-    d, s = r.get("dem") or {}, (r.get("fdm") or {}).get("sleeper") or {}
-    bed = bed_params(d, r["seed"]) if d else BedParams()
-    for key, mine, theirs in (("fdm.sleeper.width_m", s.get("width_m"), bed.sleeper_width_m),
-                              ("fdm.sleeper.height_m", s.get("height_m"), bed.sleeper_height_m),
-                              ("track.sleeper.length_m", r["track"]["sleeper"]["length_m"], bed.sleeper_length_m)):
-        if mine is not None and abs(mine - theirs) > 1e-3:
-            out.append(Problem(key, mine, f"{theirs} m, the DEM bed's sleeper mesh (FDM sleeper on ballast: dem)"))
-    if d.get("block_coupling"):
-        out.append(Problem("dem.block_coupling", True, f"false with sleeper: fdm on ballast: dem "
-                                                        f"(track.zones[{i}]) in this build"))
-    return out
 
 
 def _fdm(r):

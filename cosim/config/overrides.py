@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
-import yaml
-
-from ..errors import Problem
+from ..errors import ConfigError, Problem
+from .yamlread import parse_yaml
 
 _TOKEN = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
@@ -36,6 +36,15 @@ def apply_overrides(raw: dict, assignments: list[str]) -> list[Problem]:
             continue
         key, value = text.split("=", 1)
         parts = parse_path(key.strip())
+        if not parts:
+            problems.append(Problem("--set", text, "expected KEY=VALUE with a dotted key path, e.g. speed_kmh=350"))
+            continue
+        try:
+            parsed = parse_yaml(value, key.strip())
+        except ConfigError as exc:
+            problems += [replace(p, allowed=p.allowed + "; --set values are YAML: 350, true, [1, 2], or text")
+                         for p in exc.problems]
+            continue
         try:
             node = raw
             for p in parts[:-1]:
@@ -44,7 +53,7 @@ def apply_overrides(raw: dict, assignments: list[str]) -> list[Problem]:
                 else:
                     node = node.setdefault(p, {})
             last = parts[-1]
-            node[last] = yaml.safe_load(value)
+            node[last] = parsed
         except (IndexError, KeyError, TypeError, AttributeError):
             problems.append(Problem(key, value, "the key path does not exist in the scene (lists need an index "
                                     "within range, e.g. track.zones[0].sleepers)"))

@@ -12,13 +12,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from ..errors import ConfigError, Problem
+from ..errors import ConfigError
 from .checks import consistency_problems
 from .overrides import apply_overrides
 from .scene_schema import SCENE
 from .validate import freeze, resolve
+from .yamlread import read_yaml
 
 
 @dataclass(frozen=True)
@@ -65,18 +64,6 @@ class Scene:
         for z in self.cfg.track.zones:
             out += [getattr(z, attribute)] * z.sleepers
         return out
-
-
-def read_yaml(path: str | Path) -> dict:
-    """Read a YAML mapping; unreadable files become a :class:`ConfigError`."""
-    try:
-        with open(path) as fh:
-            raw = yaml.safe_load(fh)
-    except OSError as exc:
-        raise ConfigError([Problem("<file>", str(path), f"cannot read the file: {exc.strerror}")]) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError([Problem("<file>", str(path), f"not valid YAML: {exc}")]) from None
-    return {} if raw is None else raw
 
 
 def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>") -> Scene:

@@ -150,6 +150,8 @@ SCENE = Section("scene", (
     Key("duration_s", F, None, "s", **POS, nullable=True,
         doc="simulated time; default: time to run run_length_m"),
     Key("run_length_m", F, 47.25, "m", **POS, doc="distance the leading load travels (paper: 47.25 m)"),
+    Key("max_steps", int, 10_000_000, "-", min=1,
+        doc="refuse a scene of more master steps (a guard against absurd dt_s or duration_s); raise to run it"),
     TRACK, LOADS, replace(VEHICLE_SECTION, optional=True), DEM_SECTION, FDM_SECTION, INTEGRATOR, COUPLING, OUTPUTS,
 ), doc="a cosim scene")
 

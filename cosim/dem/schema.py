@@ -24,7 +24,7 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("depth_m", F, 0.35, "m", **POS, doc="ballast depth under the sleeper"),
     Key("density_kg_m3", F, 2600.0, "kg/m^3", **POS, doc="particle density"),
     Key("youngs_modulus_Pa", F, 5.0e8, "Pa", **POS, doc="particle Young's modulus used (softened: recorded)"),
-    Key("poisson", F, 0.25, "-", min=-1.0, max=0.5, min_open=True, max_open=True, doc="particle Poisson ratio"),
+    Key("poisson", F, 0.25, "-", min=0.0, max=0.5, max_open=True, doc="particle Poisson ratio"),
     Key("friction", F, 0.6, "-", min=0.0, doc="particle-particle friction coefficient"),
     Key("restitution", F, 0.5, "-", min=0.0, max=1.0, min_open=True, doc="coefficient of restitution"),
     Key("rolling_friction", F, 0.1, "-", min=0.0, doc="rolling resistance coefficient"),
@@ -43,6 +43,8 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("micro_every_steps", int, 0, "-", min=0, doc="microscopic measures every N master steps (0 = off)"),
     Key("micro_snapshots", bool, False, doc="with particle positions/velocities snapshots"),
     Key("vtk", bool, False, doc="write VTK files of the particles and the contact network at each micro step"),
+    Key("max_spheres", int, 1_000_000, "-", min=1,
+        doc="refuse a bed estimated to need more spheres (a guard against absurd size_scale); raise to run it"),
     Key("ranks", int, 1, "-", min=1, max=MAX_RANKS,
         doc="MPI ranks of the worker: > 1 runs it under mpirun -np N with LIGGGHTS' domain decomposition "
             "(needs OpenMPI's mpirun; pays only for large beds on many cores, docs/dem.md)"),

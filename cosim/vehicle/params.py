@@ -13,8 +13,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-import yaml
-
 from cosim.errors import ConfigError, Problem
 
 GRAVITY_M_S2 = 9.81
@@ -139,13 +137,30 @@ def load_vehicle_file(name_or_path: str, overrides: Mapping | None = None) -> Ve
 
     ``overrides`` replaces single parameters before validation.
     """
+    mapping = read_vehicle_mapping(name_or_path)
+    mapping.update(overrides or {})
+    return params_from_mapping(mapping)
+
+
+def read_vehicle_mapping(name_or_path: str) -> dict:
+    """The parameter mapping of a vehicle YAML (its ``parameters:`` section, or the whole file).
+
+    Raises
+    ------
+    ConfigError
+        Under ``vehicle.parameters_file`` if the file is missing, unreadable, not strict YAML or not a mapping.
+    """
+    from ..config.yamlread import read_yaml
+
+    key = "vehicle.parameters_file"
     path = Path(name_or_path)
     if not path.suffix:
         path = CONFIG_DIR / f"{name_or_path}.yaml"
     if not path.is_file():
-        raise ConfigError([Problem("vehicle.parameters_file", str(name_or_path),
-                                   f"an existing YAML file or a name in {CONFIG_DIR}")])
-    data = yaml.safe_load(path.read_text())
-    mapping = dict(data.get("parameters", data))
-    mapping.update(overrides or {})
-    return params_from_mapping(mapping)
+        raise ConfigError([Problem(key, str(name_or_path), f"an existing YAML file or a name in {CONFIG_DIR}")])
+    data = read_yaml(path, key)
+    data = data.get("parameters", data) if isinstance(data, dict) else data
+    if not isinstance(data, dict) or not data:
+        raise ConfigError([Problem(key, str(name_or_path), "a vehicle YAML file holding a mapping of parameters "
+                                                           "(see configs/vehicles/crh380a.yaml)")])
+    return dict(data)

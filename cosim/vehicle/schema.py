@@ -26,7 +26,7 @@ from cosim.config.schema import Key, Section
 from cosim.errors import ConfigError, Problem
 
 from .contact import hertz_g_conical, hertz_g_worn
-from .params import CONFIG_DIR, VehicleParams, load_vehicle_file, validate_params
+from .params import VehicleParams, load_vehicle_file, read_vehicle_mapping, validate_params
 
 IRREGULARITY_SECTION = Section("irregularity", doc="Track irregularity seen by the vehicle", keys=(
     Key("source", str, "spectrum", choices=("spectrum", "csv", "none"), doc="where the irregularity comes from"),
@@ -127,15 +127,11 @@ def validate_vehicle_section(data: Mapping, track_length_m: float | None = None,
         if data.get(name) is not None and not isinstance(data[name], Mapping):
             problems.append(Problem(f"vehicle.{name}", data[name], "expected a mapping"))
             data[name] = None
-    path = Path(str(data["parameters_file"]))
-    path = path if path.suffix else CONFIG_DIR / f"{data['parameters_file']}.yaml"
-    if not path.is_file():
-        problems.append(Problem("vehicle.parameters_file", data["parameters_file"],
-                                f"an existing YAML file or a name in {CONFIG_DIR}"))
+    try:
+        mapping = read_vehicle_mapping(str(data["parameters_file"]))
+    except ConfigError as exc:
+        problems += exc.problems
     else:
-        import yaml
-
-        mapping = dict(yaml.safe_load(path.read_text()).get("parameters", {}))
         mapping.update(data.get("parameters") or {})
         problems += validate_params(mapping)
         length = mapping.get("vehicle_length_m")
