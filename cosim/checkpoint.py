@@ -75,7 +75,9 @@ def write_checkpoint(sim, rec, step: int, micro_done: int) -> None:
                 state = (t, n, {**inner, "path": DEM_RESTART})
             states[p.name] = state
         lengths, names = _objects(rec.file)
+        caches = {p.name: p.cache_state() for p in sim.participants}
         save_tree({"format": FORMAT, "step": step, "lengths": lengths, "objects": names, "states": states,
+                   "caches": caches,
                    "micro_done": micro_done, "scheme_steps": sim.scheme.steps,
                    "dem": None if sim.dem is None else sim.dem.name}, new / "state")
         _swap(new, final)
@@ -153,4 +155,5 @@ def restore(sim, ckpt: dict) -> None:
     """Put every participant back into its checkpointed state."""
     for p in sim.participants:
         p.restore_state(ckpt["states"][p.name])
+        p.restore_cache(ckpt["caches"][p.name])
     sim.scheme.steps = ckpt["scheme_steps"]

@@ -106,6 +106,13 @@ class Integrator(ABC):
     def _set_extra_state(self, extra) -> None:
         pass
 
+    def cache_state(self):
+        """History-dependent solver caches (see :meth:`cosim.participant.Participant.cache_state`); ``None``."""
+        return None
+
+    def set_cache_state(self, state) -> None:
+        """Restore :meth:`cache_state`."""
+
     def energy(self) -> float:
         """Kinetic plus strain energy, J."""
         return 0.5 * self.v @ (self.M @ self.v) + 0.5 * self.u @ (self.K @ self.u)
@@ -125,6 +132,13 @@ class _Implicit(Integrator):
         self._c1 = c1  #: effective-matrix coefficient of C (a damper c adds c1 c to the stiffness)
         self._columns = ColumnCache(self._solve, self.K.shape[0])
         self._coef = np.array(B_blocks, dtype=float).T  # rows: M, C; columns: u, v, a
+
+    def cache_state(self):
+        return self._columns.get_state()
+
+    def set_cache_state(self, state) -> None:
+        if state is not None:
+            self._columns.set_state(state)
 
     #: the equation is solved at t + load_weight h (Wilson's theta), with the load interpolated linearly
     load_weight = 1.0

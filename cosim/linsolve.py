@@ -87,6 +87,17 @@ class ColumnCache:
             self.solved += len(missing)
         return np.array([self._slot[i] for i in idx], dtype=int)
 
+    def get_state(self) -> dict:
+        """The columns held (for a checkpoint: a column solved in another batch may differ in its last bits)."""
+        return {"store": self.store.copy(), "index": np.array(list(self._slot), dtype=int),
+                "slot": np.array(list(self._slot.values()), dtype=int), "solved": self.solved}
+
+    def set_state(self, state: dict) -> None:
+        """Hold the columns of :meth:`get_state` again."""
+        self.store = np.array(state["store"], dtype=float).reshape(self._n, -1)
+        self._slot = {int(i): int(k) for i, k in zip(state["index"], state["slot"], strict=True)}
+        self.solved = int(state["solved"])
+
 
 def _to_upper_banded(A, kd: int) -> np.ndarray:
     n = A.shape[0]

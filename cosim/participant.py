@@ -121,6 +121,18 @@ class Participant(ABC):
         self.t_s, self.step, inner = state
         self._restore_state(inner)
 
+    def cache_state(self) -> Any:
+        """Caches whose content depends on the run's history (``None`` if there are none).
+
+        Not state: a rebuilt cache holds the same values, up to round-off that depends on how they were
+        computed (e.g. columns of an inverse solved in other batches). Checkpoints store them so that a
+        resumed run is bit-identical; implicit coupling iterations do not restore them.
+        """
+        return None
+
+    def restore_cache(self, state: Any) -> None:
+        """Restore :meth:`cache_state`."""
+
     def finalize(self) -> None:
         """Release resources. Safe to call twice and after a failure."""
         if self.status == FINISHED:

@@ -125,7 +125,7 @@ class Recorder:
                 buf.clear()
             return
         pending = [(ds, buf) for ds, buf in self._channels.values() if buf]
-        need = RESERVE_BYTES + sum((len(buf) + ds.chunks[0]) * buf[0].nbytes for ds, buf in pending)
+        need = RESERVE_BYTES + sum(_new_chunk_bytes(ds, len(buf), buf[0].nbytes) for ds, buf in pending)
         if _free_bytes(self.path) < need:
             self._full(f"flushing {self.rows} rows needs about {need // 1024} KiB")
         with self._guard(f"flushing {self.rows} rows"):
@@ -185,3 +185,9 @@ class Recorder:
 def _free_bytes(path: Path) -> int:
     st = os.statvfs(path.parent)
     return st.f_bavail * st.f_frsize
+
+
+def _new_chunk_bytes(ds: h5py.Dataset, rows: int, row_bytes: int) -> int:
+    """Bytes of the chunks HDF5 allocates to append ``rows`` rows to ``ds`` (whole chunks are allocated)."""
+    c, n = ds.chunks[0], ds.shape[0]
+    return (-(-(n + rows) // c) - -(-n // c)) * c * row_bytes

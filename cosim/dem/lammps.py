@@ -220,9 +220,12 @@ class Lammps:
         ``dtype`` ``np.int32`` gathers an ``int`` quantity (``id``, ``image``, ``type``).
         """
         n = self.get_natoms()
-        out = np.zeros(n * count, dtype=dtype)
         kind = 0 if dtype == np.int32 else 1
+        unset = np.iinfo(np.int32).min if kind == 0 else np.nan  # the library leaves the buffer alone on failure
+        out = np.full(n * count, unset, dtype=dtype)
         self.lib.lammps_gather_atoms(self._h, name.encode(), kind, count, out.ctypes.data)
+        if (out == unset).all() if kind == 0 else np.isnan(out).any():
+            raise RuntimeError(f"lammps_gather_atoms({name!r}) failed: the atom IDs are not 1..{n} (atoms lost?)")
         return out.reshape(n, count)
 
     def all_atoms(self, name: str, ncols: int, dtype=np.float64) -> np.ndarray:

@@ -146,6 +146,14 @@ class DemParticipant(Participant):
         self._outputs["reaction_force_N"] = self.tare_force_N.copy()
         self._outputs["reaction_torque_Nm"] = self.tare_torque_Nm.copy()
 
+    def _check_atoms(self, natoms) -> None:
+        """Every particle of the bed must still be there: LIGGGHTS drops the ones that leave the domain."""
+        n0 = self.handshake.get("natoms")
+        if natoms is not None and n0 and natoms != n0:
+            raise ParticipantError(self.name, self.step, self.t_s,
+                                   f"{n0 - natoms} of {n0} DEM particles lost (they left the domain: the bed no "
+                                   "longer supports the sleeper; lower the load or check the bed)")
+
     def _tare(self) -> tuple[np.ndarray, np.ndarray]:
         """Reaction of the seated bed on the sleeper at rest (mean over TARE_STEPS), then back to the seated state.
 
@@ -190,6 +198,7 @@ class DemParticipant(Participant):
         self.last_substeps = n
         send = self._kinematics(dt_s)
         res, arrays = self._req("step", {"n_steps": n, "dt_s": dt_s / n}, send)
+        self._check_atoms(res.get("natoms"))
         self._rotation = self._rotation + send["sleeper_omega_rad_s"] * dt_s
         self._targets = {}
         self._dem_time_s = float(res["time_s"])

@@ -123,7 +123,7 @@ class DemWorker:
         out = s.step(int(args["n_steps"]), arrays["sleeper_velocity_m_s"], arrays["sleeper_omega_rad_s"],
                      arrays["boundary_force_N"], args.get("dt_s"))
         return {"time_s": s.time_s, "ntimestep": self.lmp.extract_global_int("ntimestep"),
-                "run_wall_s": s.run_wall_s}, out
+                "run_wall_s": s.run_wall_s, "natoms": self.lmp.get_natoms()}, out
 
     def cmd_save(self, args, arrays):
         """Write a checkpoint restart to ``path``."""

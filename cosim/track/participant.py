@@ -277,6 +277,13 @@ class TrackParticipant(Participant):
         self._springs = {}
         self._outputs = None
 
+    def cache_state(self):
+        return {k: i.cache_state() for k, i in self.integrators.items()}
+
+    def restore_cache(self, state) -> None:
+        for k, s in (state or {}).items():
+            self.integrators[k].set_cache_state(s)
+
     def _state_arrays(self):
         return tuple(a for i in self.integrators.values() for a in (i.u, i.v))
 

@@ -129,6 +129,16 @@ class VehicleModel:
             self._grid = (float(h_s), float(t0_s))
             self._chunk = None
 
+    @property
+    def time_grid(self) -> tuple[float, float] | None:
+        """``(h_s, t0_s)`` of :meth:`set_time_grid`, or ``None``; settable to restore a saved state."""
+        return self._grid
+
+    @time_grid.setter
+    def time_grid(self, grid) -> None:
+        self._grid = None if grid is None else (float(grid[0]), float(grid[1]))
+        self._chunk = None
+
     def _irregularity_at(self, t_s: float):
         irr = self.irregularity
         if self._grid is not None:
@@ -136,9 +146,12 @@ class VehicleModel:
             k = round((t_s - t0) / h)
             if abs(t0 + k * h - t_s) <= 1e-6 * h:  # accumulated round-off of t_s is far below
                 if self._chunk is None or not 0 <= k - self._chunk[0] < CHUNK:
-                    x = self.contact_x_m(t0 + h * np.arange(k, k + CHUNK)[:, None])
+                    # chunks start at multiples of CHUNK from the grid origin: a resumed run evaluates the same
+                    # batches (BLAS rounds a row differently at another position in a batch)
+                    k0 = k - k % CHUNK
+                    x = self.contact_x_m(t0 + h * np.arange(k0, k0 + CHUNK)[:, None])
                     z, y, _, dy = irr.rails_at_wheels(x.ravel())
-                    self._chunk = (k, z.reshape(CHUNK, 4, 2), y.reshape(CHUNK, 4, 2), dy.reshape(CHUNK, 4, 2))
+                    self._chunk = (k0, z.reshape(CHUNK, 4, 2), y.reshape(CHUNK, 4, 2), dy.reshape(CHUNK, 4, 2))
                 i = k - self._chunk[0]
                 return self._chunk[1][i], self._chunk[2][i], self._chunk[3][i]
         zi, yi, _, dyi = irr.rails_at_wheels(self.contact_x_m(t_s))

@@ -217,12 +217,16 @@ class VehicleParticipant(Participant):
         }, tangent)
 
     def _save_state(self):
-        return (self.q.copy(), self.v.copy(), self.a_prev.copy(), {k: v.copy() for k, v in self._rail.items()})
+        # the irregularity time grid's origin is state too: its times t0 + k h differ from the times of a grid
+        # started elsewhere by round-off (a resumed run differed by 2e-11 relative without it)
+        return (self.q.copy(), self.v.copy(), self.a_prev.copy(), {k: v.copy() for k, v in self._rail.items()},
+                self.model.time_grid)
 
     def _restore_state(self, state) -> None:
-        q, v, a, rail = state
+        q, v, a, rail, grid = state
         self.q, self.v, self.a_prev = q.copy(), v.copy(), a.copy()
         self._rail = {k: val.copy() for k, val in rail.items()}
+        self.model.time_grid = grid
         self._cache = None
 
     def _state_arrays(self):
