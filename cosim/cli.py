@@ -96,9 +96,13 @@ def _resumed_scene(results, config, out, overrides):
         text, source = f.attrs["config_yaml"], str(f.attrs.get("config_source", results))
     if not isinstance(text, str):
         raise ConfigError([Problem("--resume", results, "a results file whose config_yaml attribute is text")])
-    raw = parse_yaml(text, f"--resume {results}: config_yaml", what="<recorded config>")
-    _refuse(resume_problems(results))
-    return scene_from_dict(raw, source=source), results
+    problems = resume_problems(results)
+    try:
+        scene = scene_from_dict(parse_yaml(text, "--resume: config_yaml", "<recorded config>", root=""), source=source)
+    except ConfigError as exc:
+        problems = exc.problems + problems
+    _refuse(problems)
+    return scene, results
 
 
 @main.command()

@@ -50,7 +50,7 @@ class _BoundedLoader(yaml.SafeLoader):
             self._depth -= 1
 
 
-def read_yaml(path: str | Path, key: str = "CONFIG") -> object:
+def read_yaml(path: str | Path, key: str = "CONFIG", root: str = "") -> object:
     """Read a YAML file strictly (see the module doc); empty files give ``{}``.
 
     Parameters
@@ -59,6 +59,8 @@ def read_yaml(path: str | Path, key: str = "CONFIG") -> object:
         The file.
     key : str
         What the file is, for the problem raised (``CONFIG``, ``vehicle.parameters_file``).
+    root : str
+        Key path that the file's own keys are named under (``""`` for a scene file).
 
     Raises
     ------
@@ -83,21 +85,23 @@ def read_yaml(path: str | Path, key: str = "CONFIG") -> object:
     except UnicodeDecodeError as exc:
         raise ConfigError([Problem(key, str(path), f"a UTF-8 text YAML file (byte 0x{data[exc.start]:02x} at "
                                                    f"offset {exc.start} is not UTF-8)")]) from None
-    out = parse_yaml(text, key, what=str(path))
+    out = parse_yaml(text, key, what=str(path), root=root)
     return {} if out is None else out
 
 
-def parse_yaml(text: str, key: str, what: str | None = None) -> object:
+def parse_yaml(text: str, key: str, what: str | None = None, root: str | None = None) -> object:
     """Parse one YAML document strictly; problems are reported under ``key``.
 
-    ``what`` is echoed as the value of a syntax problem (default: ``text`` itself).
+    ``what`` is echoed as the value of a syntax problem (default: ``text`` itself); keys inside the
+    document are named under ``root`` (default ``key``; ``""``: at the top level; ending in a space:
+    ``root + name``).
     """
     loader = _BoundedLoader(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None
-        problems = _tree_problems(node, key)
+        problems = _tree_problems(node, key, key if root is None else root)
         if problems:
             raise ConfigError(problems)
         return loader.construct_document(node)
@@ -110,7 +114,7 @@ def parse_yaml(text: str, key: str, what: str | None = None) -> object:
         loader.dispose()
 
 
-def _tree_problems(root, key: str) -> list[Problem]:
+def _tree_problems(top, key: str, root: str) -> list[Problem]:
     """Duplicate and non-string keys (with their key paths) and the alias-expanded size of a node tree."""
     problems: list[Problem] = []
     sizes: dict[int, int] = {}
@@ -139,7 +143,7 @@ def _tree_problems(root, key: str) -> list[Problem]:
         sizes[id(node)] = total
         return total
 
-    if walk(root, "") > MAX_NODES:
+    if walk(top, root) > MAX_NODES:
         problems.append(Problem(key, "<document>", f"a YAML document of at most {MAX_NODES} values once aliases "
                                                    "are expanded (this one is larger: an alias bomb?)"))
     return problems
@@ -164,7 +168,7 @@ def _key_name(knode, path: str, problems: list, first: dict, reported: bool) -> 
 
 
 def _join(path: str, name: str) -> str:
-    return f"{path}.{name}" if path else name
+    return path + name if not path or path.endswith(" ") else f"{path}.{name}"
 
 
 def _one_line(exc: Exception) -> str:

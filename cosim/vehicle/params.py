@@ -158,7 +158,7 @@ def read_vehicle_mapping(name_or_path: str) -> dict:
         path = CONFIG_DIR / f"{name_or_path}.yaml"
     if not path.is_file():
         raise ConfigError([Problem(key, str(name_or_path), f"an existing YAML file or a name in {CONFIG_DIR}")])
-    data = read_yaml(path, key)
+    data = read_yaml(path, key, root=f"{key} {path.name}: ")
     data = data.get("parameters", data) if isinstance(data, dict) else data
     if not isinstance(data, dict) or not data:
         raise ConfigError([Problem(key, str(name_or_path), "a vehicle YAML file holding a mapping of parameters "
