@@ -58,7 +58,7 @@ def _complete_then_partial(args, tmp_path, name="run.h5"):
     ref.parent.mkdir()
     assert _cli(*args, "--out", str(ref)).exit_code == 0
     part = tmp_path / "part" / name
-    shutil.copytree(ref.parent, part.parent)
+    shutil.copytree(ref.parent, part.parent, ignore=shutil.ignore_patterns("*.sock"))
     _set_status(part, "failed")
     return ref, part
 
