@@ -42,8 +42,9 @@ def standalone(bed: BedParams, meta: dict, cache: Path, steps: int, substeps: in
     stl = write_box(work / "sleeper.stl", c, (bed.sleeper_width_m, bed.sleeper_length_m, bed.sleeper_height_m))
     lines = render("restart", restart_file=restart) + settings_lines(bed, work)
     lines += render("coupling", sleeper_stl=stl, cx_m=c[0], cy_m=c[1], cz_m=c[2])
-    lines += wall_lines(bed, ("slopes", "S")) + render("computes", wall_id_col=WALL_ID_COL)
-    lines += [f"fix avS all ave/time 1 {substeps} {substeps} " + " ".join(f"f_S[{i}]" for i in range(1, 7)),
+    lines += wall_lines(bed, ("S",)) + render("computes", wall_id_col=WALL_ID_COL)
+    lines += [f"fix avS all ave/time 1 {substeps} {substeps} " + " ".join(
+                  [f"f_S[{i}]" for i in range(1, 7)] + [f"f_base[{i}]" for i in range(1, 4)]),
               f"run {steps}"]
     script, log = work / "standalone.in", work / "standalone.log"
     script.write_text("\n".join(lines) + "\n")

@@ -69,7 +69,7 @@ def run(config, out, overrides, quiet, skip_complete, resume):
     if not quiet:
         click.echo(f"wrote {summary.path}: {summary.steps} steps, {summary.simulated_s:.4f} s simulated in "
                    f"{summary.wall_s:.2f} s wall ({summary.wall_per_simulated_s:.2f} s per simulated s)")
-        for line in summary.measures.get("table", "").splitlines():
+        for line in [*summary.notes, *summary.measures.get("table", "").splitlines()]:
             click.echo(line)
 
 

@@ -14,8 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .block_link import BlockLink
+from .block_link import BlockLink, artificial_boundary
 from .coupling import Exchange
+from .subgrade_link import SubgradeBase
+
+G_M_S2 = 9.81
 
 TO_DEM = [(f"dem_sleeper_{q}", f"sleeper_{q}") for q in ("velocity_m_s", "omega_rad_s", "displacement_m",
                                                           "rotation_rad")]
@@ -35,6 +38,7 @@ def make_dem(scene, run_dir: str | Path):
         return [], [], []
     from .dem.proxy import DemParticipant
     from .dem.schema import proxy_params
+    from .dem.scripts import section_area_m2
 
     params = proxy_params(scene.resolved["dem"], scene.cfg.seed, run_dir, scene.cfg.track.sleeper_spacing_m)
     dem = DemParticipant("dem", params)
@@ -42,10 +46,18 @@ def make_dem(scene, run_dir: str | Path):
     ex = [Exchange(sleeper, a, "dem", b) for a, b in TO_DEM]
     back = [Exchange("dem", a, sleeper, b) for a, b in FROM_DEM]
     parts = [dem]
+    if base_on_lumped_subgrade(scene):
+        sub = scene.cfg.track.subgrade
+        parts.append(SubgradeBase(2 * sub.kz_N_m, 2 * sub.cz_Ns_m, scene.cfg.dt_s))
+        ex += [Exchange("dem", "base_load_change_N", "subgrade_base", "base_load_change_N"),
+               Exchange("subgrade_base", "base_velocity_m_s", "dem", "base_velocity_m_s")]
     if scene.cfg.dem.block_coupling:
         bal = scene.cfg.track.ballast
-        parts.append(BlockLink(params.n_groups, bal.shear_k_N_m, bal.shear_c_Ns_m, 2 * params.bed.max_radius_m,
-                               scene.cfg.dem.beta_3s))
+        d, bed = scene.cfg.dem, params.bed
+        area = section_area_m2(bed, 0.0, bed.height_m) / params.n_groups
+        kn, cn = artificial_boundary(d.boundary_shear_modulus_Pa, 0.3, d.boundary_density_kg_m3, area, bed.length_m)
+        parts.append(BlockLink(params.n_groups, bal.shear_k_N_m, bal.shear_c_Ns_m, 2 * bed.max_radius_m,
+                               d.beta_3s, normal_k_N_m=kn, normal_c_Ns_m=cn, beta_3p=d.beta_3p))
         ex += [Exchange("dem", "group_centroid_m", "blocks", "group_centroid_m"),
                Exchange("dem", "group_velocity_m_s", "blocks", "group_velocity_m_s"),
                Exchange("track", "dem_neighbour_block_z_m", "blocks", "block_z_m"),
@@ -53,6 +65,23 @@ def make_dem(scene, run_dir: str | Path):
                Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
                Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
     return parts, ex + back, back
+
+
+def base_on_lumped_subgrade(scene) -> bool:
+    """True when the DEM sleeper's zone has the lumped subgrade (an FDM subgrade keeps a fixed base)."""
+    return all(s == "lumped" for s, b in zip(scene.zone_of_sleeper("subgrade"), scene.zone_of_sleeper("ballast"),
+                                             strict=True) if b == "dem")
+
+
+def static_support_N_m(track_cfg) -> float:
+    """Equivalent static support of a DEM sleeper: both rail seats' ballast and subgrade springs in series."""
+    kb, kf = track_cfg.ballast.kz_N_m, track_cfg.subgrade.kz_N_m
+    return 2.0 / (1.0 / kb + 1.0 / kf)
+
+
+def dead_load_N(track_cfg) -> float:
+    """Weight the DEM sleeper brings to its bed: its own and both rails' over one sleeper bay."""
+    return (track_cfg.sleeper.mass_kg + 2 * track_cfg.rail.mass_kg_m * track_cfg.sleeper_spacing_m) * G_M_S2
 
 
 def kinematics_source(scene) -> str:
@@ -84,3 +113,28 @@ class MicroRecorder:
         if self.done and "micro/sliding_bins" not in self.rec.file:
             self.rec.write("micro/sliding_bins", self.dem.micro_history[0]["sliding_bins"], "-",
                            "bin edges of |ft|/(mu |fn|) for micro/sliding_hist")
+
+
+#: prepared-bed facts recorded as attributes of ``dem/bed`` (units in the names)
+BED_FACTS = ("natoms", "mass_kg", "porosity", "coordination_number", "youngs_modulus_Pa", "youngs_modulus_softened",
+             "dt_s", "seat_z_m", "bed_top_z_m", "prepare_wall_s", "cached")
+
+
+def record_bed(dem, rec) -> str:
+    """Write the prepared bed's facts and the seating to ``dem/bed``; return a one-line report."""
+    meta = dem.bed_meta
+    attrs = {k: meta[k] for k in BED_FACTS if meta.get(k) is not None}
+    attrs.update({f"seat_{k}": v for k, v in dem.seat_info.items() if v is not None})
+    if "seat_profile" in meta and "dem/bed/seat_profile_top_z_m" not in rec.file:
+        prof = meta["seat_profile"]
+        rec.write("dem/bed/seat_profile_y_m", np.asarray(prof["y_m"]), "m", "bin centres across the track")
+        rec.write("dem/bed/seat_profile_top_z_m", np.asarray(prof["top_z_m"], float), "m",
+                  "highest particle top under the sleeper per bin, before seating (the tamped seat)")
+    rec.set_attrs("dem/bed", attrs)
+    seat = dem.seat_info
+    line = (f"DEM bed: {meta.get('natoms')} particles, {meta.get('mass_kg', 0):.0f} kg, porosity "
+            f"{meta.get('porosity', float('nan')):.3f}, coordination {meta.get('coordination_number', float('nan')):.2f}, "
+            f"E {meta.get('youngs_modulus_Pa', float('nan')):.3g} Pa")
+    if seat.get("target_N") is not None:
+        line += f"; seated at {seat['tare_N'] / 1e3:.2f} kN (static load {seat['target_N'] / 1e3:.2f} kN)"
+    return line

@@ -15,7 +15,7 @@ import numpy as np
 
 from .checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
-from .dem_link import MicroRecorder, kinematics_source, make_dem
+from .dem_link import MicroRecorder, dead_load_N, kinematics_source, make_dem, record_bed, static_support_N_m
 from .errors import ConfigError, Problem, StabilityError
 from .fdm_scene import make_fdm
 from .progress import Progress
@@ -35,6 +35,7 @@ class RunSummary:
     wall_s: float
     path: str
     measures: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
 
     @property
     def wall_per_simulated_s(self) -> float:
@@ -67,6 +68,7 @@ class Simulation:
         dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
         self.dem = dem_parts[0] if dem_parts else None
         if dem_parts:
+            self.track.dem_static_k_N_m = static_support_N_m(cfg.track)
             self.participants += dem_parts
             self.exchanges += dem_ex
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
@@ -95,6 +97,8 @@ class Simulation:
     def initialize(self) -> None:
         """Static equilibrium of track and source together, then every other participant."""
         settle(self.track, self.source, self.exchanges)
+        if self.dem is not None and len(self.track.dem_sleepers):  # seated under the track's static load
+            self.dem.seat_force_N = dead_load_N(self.scene.cfg.track) + float(self.track.dem_static_force_N[0])
         self.scheme.initialize(0.0)
 
     def declare(self, rec: Recorder) -> None:
@@ -217,7 +221,10 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
         if ckpt is None:
             sim.declare(rec)
             rec.flush()  # the declared layout is on disk before a long set-up (DEM bed preparation)
+        if sim.dem is not None:
+            sim.dem.show_progress = progress  # the bed preparation's bar
         sim.initialize()
+        notes = [record_bed(sim.dem, rec)] if sim.dem is not None else []
         micro = MicroRecorder(sim.dem, rec) if sim.dem is not None else None
         k0 = 0
         if ckpt is None:
@@ -247,7 +254,7 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
         rec.set_attrs("/", {"wall_s": wall, "steps_done": sim.track.step})
         rec.close(status)
         sim.scheme.finalize()
-    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path), measures)
+    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path), measures, notes)
 
 
 MEASURE_UNITS = {"_N": "N", "_m": "m"}

@@ -33,7 +33,7 @@ def test_shear_spring_totals_and_third_law():
     total_groups = out["boundary_force_N"][:, 2].sum()
     assert np.isclose(total_groups, -4 * KW * dz, rtol=1e-12)
     assert np.isclose(out["block_force_N"].sum(), -total_groups, rtol=1e-12)
-    assert not out["boundary_force_N"][:, :2].any()  # no normal/lateral component (Zhai has none)
+    assert not out["boundary_force_N"][:, :2].any()  # no normal part configured here, no lateral one
 
 
 def test_damping_carries_beta_3s():
@@ -43,3 +43,24 @@ def test_damping_carries_beta_3s():
     link.set_inputs({"group_velocity_m_s": v})
     total = link.get_outputs()["boundary_force_N"][:, 2].sum()
     assert np.isclose(total, 4 * 1.18 * CW * 0.01, rtol=1e-12)
+
+
+def test_normal_part_is_a_viscoelastic_boundary_along_the_track():
+    # Eq. (4)'s normal part: F_n = -(beta_3p c_n u_n' + k_n u_n) per group along x, with k_n = alpha G A / R and
+    # c_n = rho c_p A of the artificial boundary (closed forms); shear (z) untouched by an x motion.
+    from cosim.block_link import artificial_boundary
+
+    kn, cn = artificial_boundary(7.7e7, 0.3, 1900.0, 0.13, 0.6)
+    c_p = (2 * 7.7e7 * 0.7 / 0.4 / 1900.0) ** 0.5
+    assert np.isclose(kn, 1.33 * 7.7e7 * 0.13 / 0.6) and np.isclose(cn, 1900.0 * c_p * 0.13)
+    n = 17
+    link = BlockLink(n, KW, CW, DB, beta_3s=1.18, normal_k_N_m=kn, normal_c_Ns_m=cn, beta_3p=1.14)
+    c0 = np.column_stack([np.zeros(n), np.linspace(-2, 2, n), np.full(n, 0.2)])
+    zero = {"block_z_m": np.zeros((1, 2, 2)), "block_vz_m_s": np.zeros((1, 2, 2))}
+    link.set_inputs({"group_centroid_m": c0, "group_velocity_m_s": np.zeros((n, 3)), **zero})
+    v = np.zeros((n, 3))
+    v[:, 0] = 0.02
+    link.set_inputs({"group_centroid_m": c0 + [1e-4, 0, 0], "group_velocity_m_s": v})
+    f = link.get_outputs()["boundary_force_N"]
+    assert np.allclose(f[:, 0], -(1.14 * cn * 0.02 + kn * 1e-4), rtol=1e-12)
+    assert not f[:, 2].any() and not link.get_outputs()["block_force_N"].any()

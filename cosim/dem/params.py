@@ -17,20 +17,30 @@ SPECIAL_GRADE_SIEVES_M = (0.0224, 0.0315, 0.040, 0.050, 0.063)
 SPECIAL_GRADE_PASSING = (0.0, 0.13, 0.475, 0.845, 1.0)
 
 #: Version of the bed-preparation procedure; part of the cache key.
-BED_RECIPE_VERSION = 4
+BED_RECIPE_VERSION = 5
+
+#: Granite, the real particle modulus (Young's modulus of intact granite, 50-60 GPa; e.g. Indraratna
+#: et al., Advanced Rail Geotechnology - Ballasted Track, 2011, and the DEM ballast literature).
+GRANITE_YOUNGS_PA = 5.5e10
+#: Soft modulus used while the bed is inserted, settled and compacted (then stiffened to the real one).
+PREP_YOUNGS_PA = 5.0e8
 
 
 @dataclass(frozen=True)
 class MaterialParams:
     """Contact law and material of ballast, walls and sleeper.
 
-    ``youngs_modulus_Pa`` may be softened with respect to ``youngs_modulus_real_Pa``
-    (recorded as :attr:`softened`); the step limit follows the value used.
+    ``youngs_modulus_Pa`` is the modulus of the coupled run (default: granite, the real value
+    ``youngs_modulus_real_Pa``); a smaller value is a softened bed (recorded as :attr:`softened`).
+    The step limit follows the value used. ``youngs_modulus_prep_Pa`` is the soft modulus of
+    insertion, settling and compaction; the bed is then stiffened to ``youngs_modulus_Pa`` in
+    stages (``BedParams.stiffen_stages``) and re-equilibrated under the seated sleeper.
     """
 
     density_kg_m3: float = 2600.0
-    youngs_modulus_Pa: float = 5.0e8
-    youngs_modulus_real_Pa: float = 5.5e10
+    youngs_modulus_Pa: float = GRANITE_YOUNGS_PA
+    youngs_modulus_real_Pa: float = GRANITE_YOUNGS_PA
+    youngs_modulus_prep_Pa: float = PREP_YOUNGS_PA
     poisson: float = 0.25
     friction: float = 0.6
     wall_friction: float = 0.5
@@ -50,17 +60,22 @@ class BedParams:
     """Ballast bed geometry, grading and preparation (insertion, settling, tamping, seating).
 
     Geometry: x along the track over ``n_bays * sleeper_spacing_m`` (``lengthwise``
-    ``periodic`` or ``walls``), the cross-section is a trapezoid of depth ``depth_m``
-    with top half-width ``sleeper_length_m / 2 + shoulder_width_m`` and slopes of
-    ``slope_h_per_v`` horizontal per vertical; the bottom plane is z = 0, the sleeper
-    bottom rests on the bed top. ``compaction_stages`` are ``(pressure_Pa, duration_s)``
-    of a plate pressed on the bed top (tamping replica).
+    ``periodic`` or ``walls``). The cross-section: ``depth_m`` of ballast under the
+    sleeper, crib ballast beside the sleeper up to ``crib_height_m`` above its bottom
+    (default: the sleeper top), shoulders of ``shoulder_width_m`` beyond the sleeper
+    ends at the crib top, and slopes of ``slope_h_per_v`` horizontal per vertical down
+    to the base z = 0 (a mesh plane that moves with the subgrade top in the coupled run).
+    ``compaction_stages`` are ``(pressure_Pa, duration_s)`` of a plate pressed on the
+    layer under the sleeper (tamping replica); the layer is then screeded flat at the
+    seat level, ``seat_recess_m`` lower within ``seat_middle_half_width_m`` of the track
+    centre (a tamped seat: firm under the rail seats, not centre-bound).
     """
 
     sieves_m: tuple[float, ...] = SPECIAL_GRADE_SIEVES_M
     passing: tuple[float, ...] = SPECIAL_GRADE_PASSING
     size_scale: float = 1.0
     depth_m: float = 0.35
+    crib_height_m: float | None = None
     shoulder_width_m: float = 0.5
     slope_h_per_v: float = 1.75
     sleeper_length_m: float = 2.6
@@ -69,11 +84,15 @@ class BedParams:
     sleeper_spacing_m: float = 0.6
     n_bays: int = 1
     lengthwise: str = "periodic"
-    solid_fraction: float = 0.52
+    solid_fraction: float = 0.56
     settle_friction: float = 0.05
     settle_time_s: float = 0.25
-    compaction_stages: tuple[tuple[float, float], ...] = ((2.0e4, 0.04), (5.0e4, 0.04))
+    compaction_stages: tuple[tuple[float, float], ...] = ((2.0e4, 0.04), (5.0e4, 0.04), (1.0e5, 0.04))
+    seat_recess_m: float = 0.01
+    seat_middle_half_width_m: float = 0.4
     seating_force_N: float = 3000.0
+    stiffen_stages: int = 8
+    stiffen_time_s: float = 0.01
     impact_speed_m_s: float = 2.0
     rayleigh_fraction: float = 0.2
     dem_dt_s: float | None = None
@@ -90,6 +109,27 @@ class BedParams:
                 d = math.sqrt(self.sieves_m[i] * self.sieves_m[i - 1]) * self.size_scale
                 out.append((d, frac / (self.passing[-1] - self.passing[0])))
         return out
+
+    @property
+    def crib_m(self) -> float:
+        """Crib ballast height above the sleeper bottom (``crib_height_m``, default the sleeper height)."""
+        return self.sleeper_height_m if self.crib_height_m is None else float(self.crib_height_m)
+
+    @property
+    def height_m(self) -> float:
+        """Total ballast height: under the sleeper plus the crib."""
+        return self.depth_m + self.crib_m
+
+    def half_width_at(self, z_m: float) -> float:
+        """Half-width of the cross-section at height ``z_m`` (the slope; shoulder edge at the crib top)."""
+        return self.top_half_width_m + self.slope_h_per_v * (self.height_m - z_m)
+
+    def moduli_Pa(self) -> list[float]:
+        """Moduli of the preparation: the soft one, then the stiffening stages up to the run's modulus."""
+        m = self.material
+        lo, hi = min(m.youngs_modulus_prep_Pa, m.youngs_modulus_Pa), m.youngs_modulus_Pa
+        n = max(1, self.stiffen_stages) if hi > lo else 0
+        return [lo] + [lo * (hi / lo) ** (k / n) for k in range(1, n + 1)]
 
     @property
     def min_radius_m(self) -> float:
@@ -119,14 +159,14 @@ class BedParams:
     @property
     def bottom_half_width_m(self) -> float:
         """Half-width of the bed bottom."""
-        return self.top_half_width_m + self.slope_h_per_v * self.depth_m
+        return self.half_width_at(0.0)
 
-    def dt_limit_s(self) -> float:
-        """Rayleigh/Hertz step limit of the smallest sphere."""
+    def dt_limit_s(self, youngs_Pa: float | None = None) -> float:
+        """Rayleigh/Hertz step limit of the smallest sphere (at the run's modulus unless given)."""
         m = self.material
         return dem_step_limit_s(
-            self.min_radius_m, m.density_kg_m3, m.youngs_modulus_Pa, m.poisson,
-            self.impact_speed_m_s, self.rayleigh_fraction,
+            self.min_radius_m, m.density_kg_m3, m.youngs_modulus_Pa if youngs_Pa is None else youngs_Pa,
+            m.poisson, self.impact_speed_m_s, self.rayleigh_fraction,
         )
 
     def dem_dt(self) -> float:
@@ -152,6 +192,13 @@ class BedParams:
                     "sleeper_spacing_m", "settle_time_s", "impact_speed_m_s", "rayleigh_fraction"):
             if not getattr(self, key) > 0:
                 p.append(Problem(f"dem.bed.{key}", getattr(self, key), "a number > 0"))
+        if self.crib_height_m is not None and not 0 <= self.crib_height_m <= self.sleeper_height_m:
+            p.append(Problem("dem.bed.crib_height_m", self.crib_height_m,
+                             f"0 <= crib height <= the sleeper height {self.sleeper_height_m} m"))
+        if not 0 <= self.seat_recess_m < self.depth_m / 2:
+            p.append(Problem("dem.bed.seat_recess_m", self.seat_recess_m, "0 <= recess < depth_m / 2"))
+        if self.stiffen_stages < 1:
+            p.append(Problem("dem.bed.stiffen_stages", self.stiffen_stages, "an integer >= 1"))
         if self.shoulder_width_m < 0 or self.slope_h_per_v < 0:
             p.append(Problem("dem.bed.shoulder_width_m", self.shoulder_width_m, ">= 0 (and slope >= 0)"))
         if self.lengthwise not in ("periodic", "walls"):
@@ -164,7 +211,7 @@ class BedParams:
             p.append(Problem("dem.bed.sleeper_width_m", self.sleeper_width_m, "< sleeper_spacing_m"))
         if m.rolling_model not in ("epsd2", "cdt", "off"):
             p.append(Problem("dem.material.rolling_model", m.rolling_model, "one of epsd2, cdt, off"))
-        for key in ("density_kg_m3", "youngs_modulus_Pa"):
+        for key in ("density_kg_m3", "youngs_modulus_Pa", "youngs_modulus_prep_Pa"):
             if not getattr(m, key) > 0:
                 p.append(Problem(f"dem.material.{key}", getattr(m, key), "a number > 0"))
         if not 0 <= m.poisson < 0.5:
@@ -181,7 +228,7 @@ class BedParams:
 
 
 #: Templates that shape the prepared bed (their text is part of the cache key).
-PREP_TEMPLATES = ("box", "restart", "settings", "insert", "plate")
+PREP_TEMPLATES = ("box", "restart", "settings", "distribution", "insert", "plate")
 
 
 def _template_digest() -> str:
@@ -209,10 +256,10 @@ def bed_from_dict(d: dict) -> BedParams:
 
 
 def smoke_bed() -> BedParams:
-    """Coarse CI smoke bed: full cross-section, one bay, grading x1.6 (43-90 mm, ~4.2k spheres)."""
+    """Coarse CI smoke bed: full cross-section with crib, one bay, grading x1.6 (43-90 mm)."""
     return BedParams(size_scale=1.6)
 
 
 def paper_bed() -> BedParams:
-    """Paper-like bed: special-grade 22.4-63 mm, one bay (~17k spheres)."""
+    """Paper-like bed: special-grade 22.4-63 mm, full cross-section with crib, one bay."""
     return BedParams()

@@ -21,6 +21,7 @@ from ..participant import Participant
 from .bed import default_cache_dir
 from .client import DemClient
 from .params import BedParams
+from .progress import PROGRESS_FILE, PrepareBar
 
 MAX_RANKS = 64
 
@@ -87,10 +88,13 @@ class DemParticipant(Participant):
     """
 
     input_names = ("sleeper_velocity_m_s", "sleeper_omega_rad_s", "boundary_force_N",
-                   "sleeper_displacement_m", "sleeper_rotation_rad")
+                   "sleeper_displacement_m", "sleeper_rotation_rad", "base_velocity_m_s")
     output_names = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m",
                     "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2",
-                    "reaction_change_N", "reaction_torque_change_Nm")
+                    "base_force_N", "reaction_change_N", "reaction_torque_change_Nm", "base_load_change_N")
+    #: the outputs the worker measures (the rest follow from them and the tare)
+    MEASURED = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m", "group_centroid_m",
+                "group_velocity_m_s", "group_acceleration_m_s2", "base_force_N")
     #: DEM steps at rest used to measure the seated reaction (the tare)
     TARE_STEPS = 50
 
@@ -103,9 +107,14 @@ class DemParticipant(Participant):
         self.bed_meta: dict = {}
         self.micro_history: list[dict] = []
         self._inputs = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
-                        "boundary_force_N": np.zeros((self.params.n_groups, 3))}
+                        "boundary_force_N": np.zeros((self.params.n_groups, 3)), "base_velocity_m_s": np.zeros(1)}
+        #: static load the seated sleeper carries at the start (its weight and the track's static fastener
+        #: loads), set by the scene before :meth:`initialize`; ``None`` keeps the prepared bed's seating load
+        self.seat_force_N: float | None = None
+        self.show_progress = False
+        self.seat_info: dict = {}
         self._targets: dict[str, np.ndarray] = {}
-        self.tare_force_N, self.tare_torque_Nm = np.zeros(3), np.zeros(3)
+        self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = np.zeros(3), np.zeros(3), np.zeros(3)
         self._rotation = np.zeros(3)
         self._outputs: dict[str, np.ndarray] = {}
         self._dem_time_s = 0.0
@@ -133,18 +142,25 @@ class DemParticipant(Participant):
                                 log_path=p.log_path, timeout_s=p.timeout_s, ranks=p.ranks)
         self.handshake, _ = self._req("hello", timeout_s=60.0)
         cache = p.cache_dir or str(default_cache_dir())
-        self.bed_meta, _ = self._req("prepare", {"bed": asdict(p.bed), "cache_dir": cache},
-                                     timeout_s=p.prepare_timeout_s)
+        with PrepareBar(run / "dem_work" / PROGRESS_FILE, enabled=self.show_progress):
+            self.bed_meta, _ = self._req("prepare", {"bed": asdict(p.bed), "cache_dir": cache},
+                                         timeout_s=p.prepare_timeout_s)
         layer = p.boundary_layer_m if p.boundary_layer_m is not None else 2 * p.bed.max_radius_m
-        _, arrays = self._req("setup", {"n_groups": p.n_groups, "boundary_layer_m": layer})
+        res, arrays = self._req("setup", {"n_groups": p.n_groups, "boundary_layer_m": layer,
+                                          "seat_force_N": self.seat_force_N})
         self.handshake, _ = self._req("hello")
+        if "sleeper_center_m" in res:  # seated again under the scene's static load
+            self.bed_meta = {**self.bed_meta, "sleeper_center_m": res["sleeper_center_m"]}
+            self.seat_info = {"target_N": self.seat_force_N, "reached_N": res["seat_force_N"]}
         c = np.array(self.bed_meta["sleeper_center_m"])
         self.group_mass_kg, self.group_count = arrays["group_mass_kg"], arrays["group_count"]
         self._outputs = {"reaction_force_N": np.zeros(3), "reaction_torque_Nm": np.zeros(3),
-                         "sleeper_position_m": c, **{k: arrays[k] for k in self.output_names[3:6]}}
-        self.tare_force_N, self.tare_torque_Nm = self._tare()
+                         "sleeper_position_m": c, **{k: arrays[k] for k in self.MEASURED[3:6]}}
+        self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = self._tare()
         self._outputs["reaction_force_N"] = self.tare_force_N.copy()
         self._outputs["reaction_torque_Nm"] = self.tare_torque_Nm.copy()
+        self._outputs["base_force_N"] = self.tare_base_N.copy()
+        self.seat_info["tare_N"] = float(self.tare_force_N[2])
 
     def _check_atoms(self, natoms) -> None:
         """Every particle of the bed must still be there: LIGGGHTS drops the ones that leave the domain."""
@@ -154,7 +170,7 @@ class DemParticipant(Participant):
                                    f"{n0 - natoms} of {n0} DEM particles lost (they left the domain: the bed no "
                                    "longer supports the sleeper; lower the load or check the bed)")
 
-    def _tare(self) -> tuple[np.ndarray, np.ndarray]:
+    def _tare(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Reaction of the seated bed on the sleeper at rest (mean over TARE_STEPS), then back to the seated state.
 
         The track's displacements are relative to static equilibrium, so it receives the reaction's change from
@@ -164,17 +180,18 @@ class DemParticipant(Participant):
         path.parent.mkdir(parents=True, exist_ok=True)
         self._req("save", {"path": str(path)})
         rest = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
-                "boundary_force_N": np.zeros((self.params.n_groups, 3))}
+                "boundary_force_N": np.zeros((self.params.n_groups, 3)), "base_velocity_m_s": np.zeros(1)}
         _, arrays = self._req("step", {"n_steps": self.TARE_STEPS, "dt_s": self.dem_dt_s}, rest)
         self._req("restore", {"path": str(path), "time_s": self._dem_time_s})
-        return arrays["reaction_force_N"].copy(), arrays["reaction_torque_Nm"].copy()
+        return (arrays["reaction_force_N"].copy(), arrays["reaction_torque_Nm"].copy(),
+                arrays["base_force_N"].copy())
 
     def _set_inputs(self, inputs) -> None:
         for k, v in inputs.items():
             arr = np.asarray(v, dtype=float)
             want = self._inputs[k].shape if k in self._inputs else (3,)
-            if arr.shape != want and arr.size == 3 and want == (3,):
-                arr = arr.reshape(3)
+            if arr.shape != want and arr.size == int(np.prod(want)) and len(want) == 1:
+                arr = arr.reshape(want)
             if arr.shape != want:
                 raise ValueError(f"{self.name}: input {k} has shape {arr.shape}, expected {want}")
             if k in self._inputs:
@@ -203,7 +220,7 @@ class DemParticipant(Participant):
         self._targets = {}
         self._dem_time_s = float(res["time_s"])
         self.last_run_wall_s = float(res.get("run_wall_s", 0.0))
-        self._outputs = {k: arrays[k] for k in self.output_names[:6]}
+        self._outputs = {k: arrays[k] for k in self.MEASURED}
         self.group_mass_kg = arrays["group_mass_kg"].copy()
         self.group_count = arrays["group_count"].copy()
         k = self.params.micro_interval_steps
@@ -218,6 +235,8 @@ class DemParticipant(Participant):
         out = {k: v.copy() for k, v in self._outputs.items()}
         out["reaction_change_N"] = out["reaction_force_N"] - self.tare_force_N
         out["reaction_torque_change_Nm"] = out["reaction_torque_Nm"] - self.tare_torque_Nm
+        # the particles push the base down (negative z force on the mesh): the extra load on the subgrade
+        out["base_load_change_N"] = np.array([-(out["base_force_N"][2] - self.tare_base_N[2])])
         return out
 
     def _save_state(self) -> Any:

@@ -31,8 +31,12 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("rolling_model", str, "epsd2", choices=("epsd2", "cdt"), doc="LIGGGHTS rolling resistance model"),
     Key("n_groups", int, 17, "-", min=1, max=200, doc="equal-mass particle groups (paper: 17)"),
     Key("block_coupling", bool, False,
-        doc="couple the groups to the neighbouring lumped blocks (Eq. 4); off by default: the softened bed is "
-            "~60x softer than the lumped shear springs (docs/dem.md)"),
+        doc="couple the groups to the neighbouring lumped blocks (Eq. 4): shear toward the blocks, normal (along "
+            "the track) as a viscoelastic artificial boundary"),
+    Key("boundary_shear_modulus_Pa", F, 7.7e7, "Pa", **POS,
+        doc="ballast layer shear modulus of the normal artificial boundary (E 200 MPa, nu 0.3)"),
+    Key("boundary_density_kg_m3", F, 1900.0, "kg/m^3", **POS, doc="ballast layer bulk density of that boundary"),
+    Key("beta_3p", F, 1.14, "-", **POS, doc="normal damping correction of Eq. (4)"),
     Key("beta_3s", F, 1.18, "-", **POS, doc="shear damping correction of Eq. (4)"),
     Key("transport", str, "ipc", choices=("ipc", "tcp"), doc="socket transport to the worker"),
     Key("connect", str, None, nullable=True, doc="address of a worker started separately (connect mode)"),

@@ -9,7 +9,8 @@ import numpy as np
 
 from . import groups as grp
 from . import micro
-from .bed import cache_paths, reload
+from .bed import cache_paths
+from .bedsteps import reload
 from .params import BedParams
 from .scripts import render, wall_lines
 from .stl import write_box
@@ -37,6 +38,7 @@ class CouplingSession:
         self.lmp, self.bed, self.meta = lmp, bed, meta
         self.workdir = Path(workdir)
         self.center0 = np.array(meta["sleeper_center_m"])
+        self.seated_center = self.center0.copy()
         self.n_groups, self.layer_m = int(n_groups), float(boundary_layer_m)
         self.n_sub = 0
         self.run_wall_s = 0.0
@@ -56,7 +58,7 @@ class CouplingSession:
         stl = write_box(self.workdir / "sleeper.stl", self.center0, size)
         c = self.center0
         lmp.commands(render("coupling", sleeper_stl=stl, cx_m=c[0], cy_m=c[1], cz_m=c[2]))
-        lmp.commands(wall_lines(bed, ("slopes", "S")))
+        lmp.commands(wall_lines(bed, ("S",)))
         lmp.commands(render("computes", wall_id_col=WALL_ID_COL))
         if self.n_sub:
             self._define_average(self.n_sub)
@@ -64,7 +66,7 @@ class CouplingSession:
         self.t_acc = np.zeros(3)  # translation of the MV mover since its creation
 
     def _define_average(self, n: int) -> None:
-        cols = " ".join(f"f_S[{i}]" for i in range(1, 7))
+        cols = " ".join([f"f_S[{i}]" for i in range(1, 7)] + [f"f_base[{i}]" for i in range(1, 4)])
         self.lmp.command(f"fix avS all ave/time 1 {n} {n} {cols}")
 
     def _set_substeps(self, n: int) -> None:
@@ -86,9 +88,28 @@ class CouplingSession:
         """Current (moved) sleeper reference point."""
         return self.lmp.extract_fix_vector("S", 9)[6:9]
 
+    def seat(self, force_N: float, duration_s: float = 0.01) -> dict:
+        """Press the sleeper (P-controlled, vertical) until the ballast carries ``force_N``, hold, restart the clock.
+
+        The track's static equilibrium sets ``force_N`` (its weight and its static fastener loads); the
+        prepared bed was seated at ``seating_force_N``. Returns the seated centre and the force reached.
+        """
+        from .bedsteps import bed_stiffness_N_m, drive
+
+        dt = self.lmp.extract_global_float("dt")
+        force = drive(self.lmp, "S", "cmd_vz", float(force_N), duration_s, dt, 2 * duration_s,
+                      stiffness_N_m=bed_stiffness_N_m(self.bed.material.youngs_modulus_Pa))
+        self.lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
+        c = self.reference_point()
+        self.t_acc = c - self.center0
+        self.seated_center = c.copy()
+        self.pre = True
+        return {"sleeper_center_m": c.tolist(), "seat_force_N": force}
+
     def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
-             dt_s: float | None = None) -> dict:
-        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin and group forces."""
+             dt_s: float | None = None, base_velocity_m_s: float = 0.0) -> dict:
+        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin, the base's vertical
+        velocity (the subgrade top) and the group forces."""
         lmp = self.lmp
         if dt_s is not None and dt_s != lmp.extract_global_float("dt"):
             if dt_s > self.bed.dt_limit_s() * (1 + 1e-12):
@@ -103,7 +124,8 @@ class CouplingSession:
         velocity = np.asarray(velocity, float)
         c_rot = self.reference_point() - self.t_acc
         v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
-        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=False):
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz", "vb"), (*v_cmd, *omega, base_velocity_m_s),
+                             strict=True):
             lmp.command(f"variable cmd_{name} equal {val:.17g}")
         x = lmp.all_atoms("x", 3)
         g = grp.assign(x[:, 1], self.edges)
@@ -115,8 +137,8 @@ class CouplingSession:
         self.pre = False
         self.t_acc = self.t_acc + v_cmd * n * lmp.extract_global_float("dt")
         self.time_s += n * lmp.extract_global_float("dt")
-        mean = lmp.extract_fix_vector("avS", 6)
-        return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6],
+        mean = lmp.extract_fix_vector("avS", 9)
+        return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6], "base_force_N": mean[6:9],
                 "sleeper_position_m": self.reference_point(), **self.group_outputs()}
 
     def group_outputs(self) -> dict[str, np.ndarray]:
@@ -187,7 +209,7 @@ class CouplingSession:
         res = {**micro.speed_stats(v), **micro.force_chains(pairs, walls),
                "sliding_fraction": sl["sliding_fraction"], "n_contacts": len(pairs),
                "coordination_number": micro.coordination(len(pairs), len(x)),
-               "settlement_m": float(self.center0[2] - self.reference_point()[2]),
+               "settlement_m": float(self.seated_center[2] - self.reference_point()[2]),
                "mesh_force_N": lmp.extract_fix_vector("S", 3).tolist(),
                "sleeper_contact_force_N": (-walls[:, 9:12].sum(axis=0)).tolist() if len(walls) else [0, 0, 0]}
         arrays = {"sliding_hist": sl["sliding_hist"], "sliding_bins": sl["sliding_bins"]}

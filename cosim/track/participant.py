@@ -34,6 +34,7 @@ rail head) and the DEM sleepers' kinematics ``dem_sleeper_displacement_m``,
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..integrators import PointSprings, make_integrator
@@ -108,6 +109,9 @@ class TrackParticipant(Participant):
         self._springs = {}
         self._outputs = None  # outputs of the current state and inputs (several partners read them per step)
         self.neighbour_blocks = self._neighbour_blocks()
+        #: equivalent static support of the DEM sleepers (N/m; 0: they hang on the rails in the static solve)
+        self.dem_static_k_N_m = 0.0
+        self.dem_static_force_N = np.zeros(len(self.dem_sleepers))
 
     def _anchor_slice(self, sub) -> slice:
         """Rows of the combined anchor arrays that belong to subsystem ``sub``."""
@@ -180,7 +184,7 @@ class TrackParticipant(Participant):
         if sub.name == "vertical":  # the interface spring's preload: f_z + k w_ref (its -k w part is implicit)
             k = self._inputs["contact_stiffness_N_m"]
             pts.add_forces(F, f[:, 2] + k * self._inputs["contact_reference_z_m"])
-            np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2])
+            np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2] + self.dem_static_force_N)
             np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
             nb = self.neighbour_blocks
             np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
@@ -194,13 +198,33 @@ class TrackParticipant(Participant):
         sub.anchors.load(F, self._inputs["anchor_z_m"][sl], self._inputs["anchor_vz_m_s"][sl])
         return F
 
+    def _static_support(self, sub):
+        """Stiffness of the DEM sleepers' equivalent static support (vertical subsystem; ``None`` if none)."""
+        if sub.name != "vertical" or not len(self.dem_sleepers) or not self.dem_static_k_N_m:
+            return None
+        n, dofs = sub.n_dofs, sub.sleeper_dofs["z"][self.dem_sleepers]
+        return sp.csr_matrix((np.full(len(dofs), self.dem_static_k_N_m), (dofs, dofs)), shape=(n, n))
+
     def _initialize(self):
-        """Static equilibrium under the current inputs (no start from rest)."""
+        """Static equilibrium under the current inputs (no start from rest).
+
+        DEM sleepers stand on an equivalent spring ``dem_static_k_N_m`` in this solve only; the force it
+        carries becomes ``dem_static_force_N``, a constant upward load on them in the dynamic run (the
+        ballast's static reaction, which the DEM's reaction change is measured from). The DEM bed is
+        seated under it (:class:`~cosim.dem.proxy.DemParticipant.seat_force_N`).
+        """
         self._outputs = None
+        self.dem_static_force_N = np.zeros(len(self.dem_sleepers))
         for sub in self.subsystems:
             F, springs = self._load(sub), self.springs(sub)
             K = sub.K if springs is None else sub.K + springs.stiffness(sub.n_dofs)
+            support = self._static_support(sub)
+            if support is not None:
+                K = K + support
             u0 = np.asarray(spla.spsolve(K.tocsc(), F)).reshape(-1)
+            if support is not None:
+                self.dem_static_force_N = -self.dem_static_k_N_m * u0[sub.sleeper_dofs["z"][self.dem_sleepers]]
+                F = self._load(sub)  # the support's force is now an external load: u0 is in equilibrium
             # the integrator's load is the total external force (the springs' at u0, at rest, included)
             self.integrators[sub.name].initialize(u0, np.zeros_like(u0),
                                                   F if springs is None else F + springs.force(u0, 0 * u0))

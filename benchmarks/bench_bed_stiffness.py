@@ -1,0 +1,100 @@
+"""Load-settlement curve of a prepared DEM bed, compared with the lumped supports of the scenes.
+
+Usage::
+
+    python benchmarks/bench_bed_stiffness.py [--bed smoke|paper] [--peak-kN 120] [--rate-mm-s 10]
+        [--youngs-Pa 5.5e10] [--cache DIR] [--csv FILE]
+
+The seated sleeper (rigid, on the bed's fixed base) is pressed quasi-statically by displacement control:
+down until the ballast carries ``--peak-kN`` (twice a peak dynamic sleeper load), then back up to the
+seated position, at ``--rate-mm-s``. Each master step of 1e-4 s sends the end-of-step displacement target;
+the reaction is the mean over the step. Reported: the curve (CSV on request), the secant stiffness from the
+seated state to the service load (``--service-kN``, the static sleeper load of the paper's 80 kN wheels:
+about 2 x 0.34 x 80 kN), and the lumped figures it is compared with (the scenes' ballast springs of one
+sleeper, 2 x 2.4e8 N/m, and the ballast + subgrade series support, 2 / (1/2.4e8 + 1/6.5e7) N/m).
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from cosim.dem import DemParticipant, DemProxyParams
+from cosim.dem.bed import default_cache_dir
+from cosim.dem.params import paper_bed, smoke_bed
+
+DT_S = 1.0e-4
+KB_N_M, KF_N_M = 2.4e8, 6.5e7  # configs' track.ballast.kz_N_m, track.subgrade.kz_N_m (per rail seat)
+
+
+def curve(p: DemParticipant, peak_N: float, rate_m_s: float) -> np.ndarray:
+    """(settlement m, reaction change N) rows: loading to ``peak_N``, then unloading to the seated position."""
+    rows, z, going_down = [], 0.0, True
+    r0 = p.get_outputs()["reaction_force_N"][2]
+    while True:
+        z += (-1 if going_down else 1) * rate_m_s * DT_S
+        p.set_inputs({"sleeper_displacement_m": [0.0, 0.0, z], "sleeper_rotation_rad": [0.0, 0.0, 0.0]})
+        p.advance(DT_S)
+        f = p.get_outputs()["reaction_force_N"][2] - r0
+        rows.append((-z, f))
+        if going_down and f >= peak_N:
+            going_down = False
+        if not going_down and z >= 0.0:
+            return np.array(rows)
+
+
+def secant(rows: np.ndarray, load_N: float) -> float:
+    """Secant stiffness from the seated state to ``load_N`` on the loading branch (N/m)."""
+    i = int(np.argmax(rows[:, 1] >= load_N))  # first step at or above the load
+    return float(rows[i, 1] / rows[i, 0])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bed", default="smoke", choices=("smoke", "paper"))
+    ap.add_argument("--peak-kN", type=float, default=110.0)
+    ap.add_argument("--service-kN", type=float, default=55.0)
+    ap.add_argument("--rate-mm-s", type=float, default=10.0)
+    ap.add_argument("--youngs-Pa", type=float, default=None)
+    ap.add_argument("--cache", default=None)
+    ap.add_argument("--csv", default=None)
+    a = ap.parse_args()
+    bed = smoke_bed() if a.bed == "smoke" else paper_bed()
+    if a.youngs_Pa is not None:
+        bed = replace(bed, material=replace(bed.material, youngs_modulus_Pa=a.youngs_Pa))
+    run = Path(tempfile.mkdtemp(prefix="bedk-"))
+    p = DemParticipant("dem", DemProxyParams(bed=bed, run_dir=str(run), cache_dir=a.cache or str(default_cache_dir()),
+                                             timeout_s=600.0))
+    t0 = time.perf_counter()
+    p.initialize()
+    t1 = time.perf_counter()
+    rows = curve(p, a.peak_kN * 1e3, a.rate_mm_s * 1e-3)
+    t2 = time.perf_counter()
+    p.finalize()
+    if a.csv:
+        np.savetxt(a.csv, rows, delimiter=",", header="settlement_m,reaction_change_N", comments="")
+    k = secant(rows, a.service_kN * 1e3)
+    k_ballast, k_series = 2 * KB_N_M, 2 / (1 / KB_N_M + 1 / KF_N_M)
+    k_bed_sub = 1 / (1 / k + 1 / (2 * KF_N_M))
+    m = p.bed_meta
+    print(f"### Load-settlement of the {a.bed} bed ({m['natoms']} spheres, {m['mass_kg']:.0f} kg, "
+          f"E {m['youngs_modulus_Pa']:.3g} Pa)\n")
+    print("| figure | value |\n|---|---|")
+    print(f"| initialize (bed {'cached' if m.get('cached') else 'prepared'}) | {t1 - t0:.1f} s |")
+    print(f"| curve: {len(rows)} steps of {DT_S} s at {a.rate_mm_s} mm/s | {t2 - t1:.1f} s wall |")
+    print(f"| peak settlement at {a.peak_kN:.0f} kN | {rows[:, 0].max() * 1e3:.3f} mm |")
+    print(f"| residual settlement after unloading (reaction {rows[-1, 1] / 1e3:.2f} kN) | "
+          f"{rows[np.argmin(np.abs(rows[len(rows) // 2:, 1])) + len(rows) // 2, 0] * 1e3:.3f} mm |")
+    print(f"| secant stiffness of the bed, seated to {a.service_kN:.0f} kN | {k / 1e6:.1f} MN/m |")
+    print(f"| lumped ballast springs of one sleeper (2 x 240 MN/m) | {k_ballast / 1e6:.0f} MN/m |")
+    print(f"| bed + lumped subgrade in series (2 x 65 MN/m) | {k_bed_sub / 1e6:.1f} MN/m |")
+    print(f"| lumped ballast + subgrade in series | {k_series / 1e6:.1f} MN/m |")
+
+
+if __name__ == "__main__":
+    main()
