@@ -37,10 +37,10 @@ def worker(tmp_path):
 def test_liggghts_error_exit_names_the_error_line(worker):
     t0 = time.monotonic()
     with pytest.raises(DemWorkerError) as exc:
-        worker.request("commands", {"lines": BOX + ["fix bad all no/such/style"]}, step=3, time_s=0.003)
+        worker.request("commands", {"lines": BOX + ["unfix no_such_fix"]}, step=3, time_s=0.003)
     assert time.monotonic() - t0 < 5.0  # "within seconds" (detection polls every 50 ms)
     assert "died (exit code 1)" in str(exc.value) and "step 3" in str(exc.value)
-    assert exc.value.liggghts_error.startswith("ERROR") and "Invalid fix style" in exc.value.liggghts_error
+    assert exc.value.liggghts_error.startswith("ERROR") and "Could not find fix ID" in exc.value.liggghts_error
 
 
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGSEGV])
@@ -61,7 +61,7 @@ def test_hang_hits_the_timeout(worker):
 def test_python_side_error_is_a_remote_error_reply(worker):
     with pytest.raises(DemWorkerError, match="refused 'step'"):
         worker.request("step", {"n_steps": 1})
-    assert worker.request("hello")[0]["protocol"] == 1  # the worker survives
+    assert worker.request("hello")[0]["protocol"] == 2  # the worker survives
 
 
 def test_missing_library_says_how_to_install(tmp_path, monkeypatch):

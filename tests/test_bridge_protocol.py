@@ -11,17 +11,22 @@ import pytest
 import zmq
 
 from cosim.dem import protocol as proto
+from cosim.dem.auth import curve_keys, hello_proof, new_secret, read_token_file, write_token_file
 from cosim.dem.client import DemClient
-from cosim.dem.transport import Server, check_bind, ipc_address, is_loopback, token_ok
+from cosim.dem.transport import Server, check_bind, ipc_address, is_loopback, private_socket_dir
 from cosim.errors import ConfigError, DemWorkerError
+
+SECRET = new_secret()
+KEY = curve_keys(SECRET).mac
 
 
 class FakeDemServer(threading.Thread):
     """A FAKE worker: answers with a scripted behaviour, never runs LIGGGHTS."""
 
-    def __init__(self, address, behaviour="echo", token=None):
+    def __init__(self, address, behaviour="echo", secret=SECRET):
         super().__init__(daemon=True)
-        self.server = Server(address, token)
+        self.server = Server(address, secret)
+        self.key = self.server.keys.mac
         self.behaviour = behaviour
         self.seen = []
 
@@ -31,17 +36,19 @@ class FakeDemServer(threading.Thread):
                 frames = self.server.recv()
             except zmq.ZMQError:
                 return
-            head, arrays = proto.decode(frames)
+            head, arrays = proto.decode(frames, key=self.key, kind=proto.REQUEST)
             self.seen.append(head)
             if self.behaviour == "silent":
                 continue
-            if not token_ok(self.server.token, head.get("token")):
-                self.server.send(proto.reply_error(head["id"], head["step"], "bad or missing token"))
-            elif self.behaviour == "error":
-                self.server.send(proto.reply_error(head["id"], head["step"], "remote says no"))
+            if self.behaviour == "error":
+                self.server.send(proto.reply_error(head["id"], head["step"], "remote says no", key=self.key))
             else:
                 doubled = {k: 2 * v for k, v in arrays.items()}
-                self.server.send(proto.reply_ok(head["id"], head["step"], {"cmd": head["cmd"]}, doubled))
+                res = {"cmd": head["cmd"]}
+                if head["cmd"] == "hello":
+                    nonce = head["args"]["nonce"]
+                    res["proof"] = "0" * 64 if self.behaviour == "impostor" else hello_proof(self.server.keys, nonce)
+                self.server.send(proto.reply_ok(head["id"], head["step"], res, doubled, key=self.key))
             if head["cmd"] == "shutdown":
                 self.server.close()
                 return
@@ -49,54 +56,99 @@ class FakeDemServer(threading.Thread):
 
 def test_roundtrip_keeps_arrays_bit_exact():
     a = {"v": np.array([1.0, -2.5, 3e-300]), "f": np.arange(12.0).reshape(4, 3)}
-    head, out = proto.decode(proto.request(7, 3, "step", {"n_steps": 5}, a))
+    head, out = proto.decode(proto.request(7, 3, "step", {"n_steps": 5}, a, key=KEY), key=KEY, kind=proto.REQUEST)
     assert head["cmd"] == "step" and head["id"] == 7 and head["step"] == 3 and head["args"] == {"n_steps": 5}
+    assert head["v"] == proto.PROTOCOL_VERSION == 2
     for k in a:
         assert out[k].shape == a[k].shape and np.array_equal(out[k], a[k])
 
 
-@pytest.mark.parametrize("mangle", ["version", "frames", "size", "dtype", "json"])
+def _remac(frames):
+    return [proto.mac(KEY, proto.REQUEST, frames[1:]), *frames[1:]]
+
+
+@pytest.mark.parametrize("mangle", ["version", "frames", "size", "dtype", "json", "header_size"])
 def test_bad_messages_are_rejected(mangle):
-    frames = proto.request(1, 0, "step", arrays={"v": np.zeros(3)})
+    frames = proto.request(1, 0, "step", arrays={"v": np.zeros(3)}, key=KEY)
     if mangle == "version":
-        frames[0] = frames[0].replace(b'"v":1', b'"v":99')
+        frames[1] = frames[1].replace(b'"v":2', b'"v":1')
     elif mangle == "frames":
-        frames = frames[:1]
+        frames = frames[:2]
     elif mangle == "size":
-        frames[1] = frames[1][:8]
+        frames[2] = frames[2][:8]
     elif mangle == "dtype":
-        frames[0] = frames[0].replace(b"<f8", b"<f4")
+        frames[1] = frames[1].replace(b"<f8", b"<f4")
+    elif mangle == "header_size":
+        frames[1] = b" " * (proto.MAX_HEADER_BYTES + 1)
     else:
-        frames[0] = b"{not json"
-    with pytest.raises(proto.ProtocolError):
-        proto.decode(frames)
+        frames[1] = b"{not json"
+    with pytest.raises(proto.ProtocolError) as exc:
+        proto.decode(_remac(frames), key=KEY, kind=proto.REQUEST)  # a valid MAC: the later checks still bite
+    assert not isinstance(exc.value, proto.AuthError)
+
+
+@pytest.mark.parametrize("mangle", ["no_mac", "short_mac", "wrong_key", "tampered", "reply_as_request"])
+def test_mac_is_checked_before_anything_else(mangle):
+    frames = proto.request(1, 0, "step", arrays={"v": np.zeros(3)}, key=KEY)
+    if mangle == "no_mac":
+        frames = frames[1:]
+    elif mangle == "short_mac":
+        frames[0] = frames[0][:31]
+    elif mangle == "wrong_key":
+        frames = proto.request(1, 0, "step", arrays={"v": np.zeros(3)}, key=curve_keys(new_secret()).mac)
+    elif mangle == "tampered":
+        frames[2] = np.ones(3).tobytes()
+    else:
+        frames = proto.reply_ok(1, 0, {}, key=KEY)
+    frames_bad_json = [frames[0], b"{not json", *frames[2:]] if mangle == "tampered" else frames
+    for f in (frames, frames_bad_json):
+        with pytest.raises(proto.AuthError, match="^unauthorised$"):
+            proto.decode(f, key=KEY, kind=proto.REQUEST)
 
 
 def test_header_is_json_not_pickle():
-    frames = proto.request(1, 0, "hello")
-    assert frames[0].startswith(b"{") and b"pickle" not in frames[0]
+    frames = proto.request(1, 0, "hello", key=KEY)
+    assert len(frames[0]) == proto.MAC_BYTES and frames[1].startswith(b"{") and b"pickle" not in frames[1]
 
 
 def test_address_policy():
     assert is_loopback("ipc:///tmp/x.sock") and is_loopback("tcp://127.0.0.1:5555")
     assert is_loopback("tcp://localhost:1") and not is_loopback("tcp://0.0.0.0:5555")
-    check_bind("tcp://127.0.0.1:5555", None)
-    check_bind("tcp://0.0.0.0:5555", "secret")
-    with pytest.raises(ConfigError) as exc:
-        check_bind("tcp://0.0.0.0:5555", None)
-    assert "token" in str(exc.value)
+    check_bind("tcp://127.0.0.1:5555", SECRET)
+    check_bind("tcp://0.0.0.0:5555", SECRET)
+    for addr in ("tcp://127.0.0.1:5555", "ipc:///tmp/x.sock", "tcp://0.0.0.0:5555"):  # every bind needs a secret
+        with pytest.raises(ConfigError) as exc:
+            check_bind(addr, None)
+        assert "COSIM_DEM_TOKEN" in str(exc.value)
     with pytest.raises(ConfigError):
-        check_bind("udp://127.0.0.1:1", None)
+        check_bind("udp://127.0.0.1:1", SECRET)
+    with pytest.raises(ConfigError, match="at least 32"):
+        curve_keys("short")
 
 
-def test_ipc_address_in_run_dir_or_short_fallback(tmp_path):
-    assert ipc_address(tmp_path) == f"ipc://{tmp_path.resolve()}/dem.sock"
+def test_ipc_socket_dir_is_private_and_unpredictable(tmp_path):
+    a, b = private_socket_dir(tmp_path), private_socket_dir(tmp_path)
+    assert a != b and a.parent == tmp_path.resolve() and (a.stat().st_mode & 0o777) == 0o700
     long_dir = tmp_path / ("x" * 120)
-    addr = ipc_address(long_dir)
-    assert addr.startswith("ipc://") and len(addr) < 107 and addr == ipc_address(long_dir)
+    c = private_socket_dir(long_dir)
+    addr = ipc_address(c)
+    assert addr.startswith("ipc://") and len(addr) < 107 and (c.stat().st_mode & 0o777) == 0o700
+    assert c.name.startswith("cosim-dem-") and c.name != "cosim-dem-" and c.parent != long_dir
+
+
+def test_token_file_must_be_private(tmp_path):
+    f = write_token_file(tmp_path / "tok", SECRET)
+    assert (f.stat().st_mode & 0o777) == 0o600 and read_token_file(f) == SECRET
+    f.chmod(0o644)
+    with pytest.raises(ConfigError, match="mode 0600"):
+        read_token_file(f)
+    (tmp_path / "link").symlink_to(f)
+    with pytest.raises(ConfigError):
+        read_token_file(tmp_path / "link")
 
 
 def _client(tmp_path, address, **kw):
+    kw.setdefault("token", SECRET)
     return DemClient(tmp_path, connect=address, timeout_s=kw.pop("timeout_s", 5.0), **kw)
 
 
@@ -111,14 +163,44 @@ def test_request_reply_through_fake_server(tmp_path):
     c.close()
 
 
-def test_token_is_sent_and_checked(tmp_path):
+def test_wrong_secret_gets_no_reply_right_secret_does(tmp_path):
     addr = f"ipc://{tmp_path}/fake.sock"
-    srv = FakeDemServer(addr, token="s3cret")
+    srv = FakeDemServer(addr)
     srv.start()
-    with pytest.raises(DemWorkerError, match="token"):
-        _client(tmp_path, addr).request("hello")
-    c = _client(tmp_path / "b", addr, token="s3cret")
-    assert c.request("hello")[0] == {"cmd": "hello"}
+    with pytest.raises(DemWorkerError, match="no reply"):  # the CURVE handshake fails: nothing is delivered
+        _client(tmp_path, addr, token=new_secret(), timeout_s=1.0).request("hello")
+    assert srv.seen == []
+    c = _client(tmp_path / "b", addr)
+    assert c.request("hello")[0]["cmd"] == "hello"
+    c.close()
+
+
+def test_connect_mode_without_a_secret_is_refused(tmp_path, monkeypatch):
+    monkeypatch.delenv("COSIM_DEM_TOKEN", raising=False)
+    with pytest.raises(ConfigError, match="COSIM_DEM_TOKEN"):
+        DemClient(tmp_path, connect="tcp://127.0.0.1:1")
+
+
+def test_hello_without_the_proof_is_refused(tmp_path):
+    addr = f"ipc://{tmp_path}/fake.sock"
+    FakeDemServer(addr, "impostor").start()
+    c = _client(tmp_path, addr)
+    with pytest.raises(DemWorkerError, match="does not know the run's secret"):
+        c.request("hello")
+    with pytest.raises(DemWorkerError, match="unusable"):
+        c.request("step")
+
+
+def test_oversized_request_is_refused_before_sending(tmp_path, monkeypatch):
+    monkeypatch.setenv("COSIM_DEM_MAX_MESSAGE_BYTES", "4096")
+    addr = f"ipc://{tmp_path}/fake.sock"
+    srv = FakeDemServer(addr)
+    srv.start()
+    c = _client(tmp_path, addr)
+    with pytest.raises(DemWorkerError, match="exceeds the bridge's maximum message size 4096"):
+        c.request("step", arrays={"f": np.zeros(1000)})
+    assert c.request("step", arrays={"f": np.zeros(10)})[1]["f"].shape == (10,)
+    assert len(srv.seen) == 1
     c.close()
 
 

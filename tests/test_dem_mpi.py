@@ -80,8 +80,8 @@ def test_two_rank_worker_death_reports_liggghts_error_and_leaves_no_process(tmp_
     c = DemClient(tmp_path, timeout_s=60, ranks=2)
     assert c.request("hello")[0]["ranks"] == 2
     with pytest.raises(DemWorkerError) as exc:
-        c.request("commands", {"lines": ["bogus_command 1 2"]})
-    assert "died" in str(exc.value) and "Unknown command" in (exc.value.liggghts_error or "")
+        c.request("commands", {"lines": ["unfix no_such_fix"]})  # allowed, but a LIGGGHTS error on every rank
+    assert "died" in str(exc.value) and "Could not find fix ID" in (exc.value.liggghts_error or "")
     c.close()
     assert c.proc.poll() is not None
     assert _worker_pids(tmp_path) == []
@@ -143,5 +143,5 @@ def test_worker_ranks_without_mpirun_refused(tmp_path):
     # --ranks 2 started without mpirun: MPI starts as a singleton of size 1; the worker says how to start it.
     r = subprocess.run([sys.executable, "-m", "cosim.dem.cli", "--bind", f"ipc://{tmp_path}/w.sock",
                         "--log", str(tmp_path / "w.log"), "--ranks", "2"], capture_output=True, text=True,
-                       timeout=60)
+                       timeout=60, env={**os.environ, "COSIM_DEM_TOKEN": "x" * 64})
     assert r.returncode == 2 and "mpirun -np 2" in r.stderr

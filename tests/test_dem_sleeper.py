@@ -43,7 +43,7 @@ def _load_steps(p, n, v=0.0):
 
 def test_handshake_and_step_limit(dem):
     hs = dem.handshake
-    assert hs["protocol"] == 1 and "3.8" in hs["liggghts_version"]
+    assert hs["protocol"] == 2 and "3.8" in hs["liggghts_version"]
     assert hs["natoms"] == dem.bed_meta["natoms"] > 100
     assert 0 < hs["dem_dt_s"] <= SMALL_BED.dt_limit_s()
     assert dem.bed_meta["youngs_modulus_softened"] is True

@@ -33,6 +33,8 @@ class DemProxyParams:
     ``micro_interval_steps`` > 0 records :meth:`DemParticipant.micro` every so many
     master steps into ``micro_history`` (with snapshots if ``micro_snapshots``).
     Only the last ``keep_checkpoints`` snapshots of :meth:`save_state` are restorable.
+    ``token_file`` (connect mode): a mode-0600 file with the worker's secret (else ``$COSIM_DEM_TOKEN``);
+    a spawned worker gets a fresh secret per run.
     """
 
     bed: BedParams = field(default_factory=BedParams)
@@ -42,7 +44,7 @@ class DemProxyParams:
     boundary_layer_m: float | None = None
     address: str | None = None
     connect: str | None = None
-    token: str | None = None
+    token_file: str | None = None
     log_path: str | None = None
     timeout_s: float = 120.0
     prepare_timeout_s: float = 3600.0
@@ -129,7 +131,7 @@ class DemParticipant(Participant):
     def _initialize(self) -> None:
         p = self.params
         run = Path(p.run_dir)
-        self.client = DemClient(run, address=p.address, connect=p.connect, token=p.token,
+        self.client = DemClient(run, address=p.address, connect=p.connect, token_file=p.token_file,
                                 log_path=p.log_path, timeout_s=p.timeout_s, ranks=p.ranks)
         self.handshake, _ = self._req("hello", timeout_s=60.0)
         cache = p.cache_dir or str(default_cache_dir())

@@ -11,6 +11,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..config.schema import Key, Section
+from ..errors import ConfigError, Problem
 from .params import BedParams, paper_bed, smoke_bed
 from .proxy import MAX_RANKS, DemProxyParams
 
@@ -36,7 +37,11 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("beta_3s", F, 1.18, "-", **POS, doc="shear damping correction of Eq. (4)"),
     Key("transport", str, "ipc", choices=("ipc", "tcp"), doc="socket transport to the worker"),
     Key("connect", str, None, nullable=True, doc="address of a worker started separately (connect mode)"),
-    Key("token", str, None, nullable=True, doc="per-run token (required for non-loopback addresses)"),
+    Key("token", str, None, nullable=True,
+        doc="refused: a secret in the scene would be copied into the results file; use token_file or $COSIM_DEM_TOKEN"),
+    Key("token_file", str, None, nullable=True,
+        doc="connect mode: mode-0600 file holding the worker's secret (else $COSIM_DEM_TOKEN; spawned workers "
+            "get a fresh secret per run)"),
     Key("timeout_s", F, 120.0, "s", **POS, doc="a worker silent for longer is reported as hung"),
     Key("prepare_timeout_s", F, 3600.0, "s", **POS, doc="time allowed for preparing an uncached bed"),
     Key("cache_dir", str, None, nullable=True, doc="prepared-bed cache (default ~/.cache/cosim/beds)"),
@@ -64,10 +69,13 @@ def bed_params(d: dict, seed: int) -> BedParams:
 def proxy_params(d: dict, seed: int, run_dir: str | Path, sleeper_spacing_m: float) -> DemProxyParams:
     """Proxy parameters of a resolved ``dem`` section; worker files go to ``run_dir``."""
     run_dir = Path(run_dir)
+    if d.get("token") is not None:
+        raise ConfigError([Problem("dem.token", "<hidden>", "null: a secret in the scene would be copied into the "
+                                   "results file; put it in a mode-0600 file (dem.token_file) or $COSIM_DEM_TOKEN")])
     bed = replace(bed_params(d, seed), sleeper_spacing_m=sleeper_spacing_m)
     address = None if d["transport"] == "ipc" else f"tcp://127.0.0.1:{_free_port()}"
     return DemProxyParams(bed=bed, run_dir=str(run_dir), cache_dir=d["cache_dir"], n_groups=d["n_groups"],
-                          address=address, connect=d["connect"], token=d["token"],
+                          address=address, connect=d["connect"], token_file=d["token_file"],
                           log_path=str(run_dir / "liggghts.log"), timeout_s=d["timeout_s"],
                           prepare_timeout_s=d["prepare_timeout_s"], micro_interval_steps=d["micro_every_steps"],
                           micro_snapshots=d["micro_snapshots"], vtk_dir=str(run_dir / "vtk") if d["vtk"] else None,

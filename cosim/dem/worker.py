@@ -7,6 +7,11 @@ the client notices and reports the ``ERROR:`` line of the log.
 With ``--ranks N`` (N > 1, under ``mpirun -np N``) LIGGGHTS decomposes the domain over N ranks. Only
 rank 0 binds the socket; it broadcasts each request's raw frames, every rank handles the request
 identically (same LIGGGHTS commands, same collective calls) and only rank 0 sends the reply.
+
+Every request is authenticated (CURVE handshake on the socket, then the MAC frame, see
+:mod:`cosim.dem.protocol`) before anything of it is decoded; a request that fails the MAC check gets the
+bare reply ``unauthorised``. ``commands`` lines must pass :mod:`cosim.dem.allowlist`; the paths of ``save``,
+``restore``, ``micro`` and ``prepare`` must be single LIGGGHTS words (:func:`~.allowlist.check_path`).
 """
 
 from __future__ import annotations
@@ -17,10 +22,13 @@ from pathlib import Path
 
 from . import micro
 from . import protocol as proto
+from .allowlist import check_lines, check_path
+from .auth import curve_keys, hello_proof
 from .bed import default_cache_dir, prepare_bed
+from .liveness import die_with_parent
 from .params import bed_from_dict
 from .session import CouplingSession
-from .transport import Server, token_ok
+from .transport import Server, check_bind, max_message_bytes
 
 
 class DemWorker:
@@ -34,24 +42,28 @@ class DemWorker:
         LIGGGHTS log file.
     workdir : str or Path
         Folder for STL files and stage restarts.
-    token : str, optional
-        Required on every request when set (mandatory for non-loopback binds).
+    secret : str
+        The run's secret (``$COSIM_DEM_TOKEN`` or a token file): every bind needs one.
     parent_pid : int, optional
-        Exit when this process is no longer the parent (set by a spawning client; under ``mpirun``
-        the grandparent).
+        The spawning master: the worker is killed when it dies (:func:`~.liveness.die_with_parent`;
+        under ``mpirun`` the master is the grandparent).
     ranks : int
         MPI ranks (> 1: initialise MPI through ctypes and expect ``mpirun -np ranks``).
     """
 
-    def __init__(self, bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None,
+    def __init__(self, bind: str, log_path, workdir, secret: str | None, parent_pid: int | None = None,
                  ranks: int = 1):
         from .lammps import Lammps  # only the worker loads LIGGGHTS
         from .mpi import make_comm
 
+        if parent_pid is not None:
+            die_with_parent(parent_pid, mpirun=ranks > 1)
+        check_bind(bind, secret)
+        self.keys = curve_keys(secret)
+        self.max_bytes = max_message_bytes()
         self.comm = make_comm(ranks)  # before libliggghts: libmpi must be loaded RTLD_GLOBAL first
         self.root = self.comm.rank == 0
-        self.server = Server(bind, token) if self.root else None
-        self.token = token
+        self.server = Server(bind, secret, self.max_bytes) if self.root else None
         self.workdir = Path(workdir) if self.root else Path(workdir) / f"rank{self.comm.rank}"
         self.workdir.mkdir(parents=True, exist_ok=True)  # per rank: STL files are written without races
         self.lmp = Lammps(log_path, self.comm)
@@ -64,9 +76,9 @@ class DemWorker:
     def serve(self) -> None:
         """Answer requests until ``shutdown`` (on every rank; rank 0 talks to the master)."""
         while self.running:
-            frames = self.server.recv(self.parent_pid, mpirun=self.comm.size > 1) if self.root else None
+            frames = self.server.recv() if self.root else None
             frames = self.comm.bcast_frames(frames)
-            if frames is None:  # the spawning master is gone: do not linger as an orphan
+            if frames is None:
                 break
             reply = self.handle(frames)
             if self.root:
@@ -77,35 +89,43 @@ class DemWorker:
         self.comm.finalize()
 
     def handle(self, frames: list[bytes]) -> list[bytes]:
-        """One request -> one reply (Python-side errors become error replies)."""
-        msg_id, step = -1, -1
+        """One request -> one reply (Python-side errors become error replies; no MAC: ``unauthorised``)."""
+        msg_id, step, key = -1, -1, self.keys.mac
         try:
-            head, arrays = proto.decode(frames)
+            head, arrays = proto.decode(frames, key=key, kind=proto.REQUEST)
+        except proto.AuthError:
+            return proto.reply_error(-1, -1, "unauthorised", key=key)
+        except proto.ProtocolError as exc:
+            return proto.reply_error(-1, -1, f"ProtocolError: {exc}", key=key)
+        try:
             msg_id, step = int(head.get("id", -1)), int(head.get("step", -1))
-            if not token_ok(self.token, head.get("token")):
-                return proto.reply_error(msg_id, step, "bad or missing token")
             fn = getattr(self, f"cmd_{head.get('cmd')}", None)
             if fn is None:
-                return proto.reply_error(msg_id, step, f"unknown command {head.get('cmd')!r}")
+                return proto.reply_error(msg_id, step, f"unknown command {head.get('cmd')!r}", key=key)
             result, out = fn(head.get("args", {}), arrays)
-            return proto.reply_ok(msg_id, step, result, out)
-        except Exception as exc:  # noqa: BLE001 - sent back to the client
+            reply = proto.reply_ok(msg_id, step, result, out, key=key)
+        except Exception as exc:  # noqa: BLE001 - sent back to the (authenticated) client
             tb = traceback.format_exc(limit=3)
-            return proto.reply_error(msg_id, step, f"{type(exc).__name__}: {exc}\n{tb}")
+            return proto.reply_error(msg_id, step, f"{type(exc).__name__}: {exc}\n{tb}", key=key)
+        if proto.size(reply) > self.max_bytes:
+            return proto.reply_error(msg_id, step, f"reply of {proto.size(reply)} bytes exceeds the bridge's "
+                                     f"maximum message size {self.max_bytes} (COSIM_DEM_MAX_MESSAGE_BYTES)", key=key)
+        return reply
 
     # ------------------------------------------------------------ commands
     def cmd_hello(self, args, arrays):
-        """Handshake: protocol, LIGGGHTS version, particle count, DEM step."""
+        """Handshake: protocol, LIGGGHTS version, particle count, DEM step, pid; ``proof`` of the secret."""
         natoms = self.lmp.get_natoms() if self.session or self.meta else 0
         dt = self.lmp.extract_global_float("dt") if self.session else self.meta.get("dt_s", 0.0)
         return {"protocol": proto.PROTOCOL_VERSION, "liggghts_version": self.lmp.version,
-                "natoms": natoms, "dem_dt_s": dt, "pid": os.getpid(), "ranks": self.comm.size}, {}
+                "natoms": natoms, "dem_dt_s": dt, "pid": os.getpid(), "ranks": self.comm.size,
+                "proof": hello_proof(self.keys, str(args.get("nonce", "")))}, {}
 
     def cmd_prepare(self, args, arrays):
         """Prepare (or load from the cache) the bed; returns its metadata."""
         self.bed = bed_from_dict(args["bed"])
         self.bed.validate()
-        cache = Path(args.get("cache_dir") or default_cache_dir())
+        cache = Path(check_path(str(args.get("cache_dir") or default_cache_dir()), "cache_dir"))
         self.meta = prepare_bed(self.lmp, self.bed, cache, self.workdir)
         self.cache_dir = cache
         return {k: v for k, v in self.meta.items() if k != "params"}, {}
@@ -127,18 +147,19 @@ class DemWorker:
 
     def cmd_save(self, args, arrays):
         """Write a checkpoint restart to ``path``."""
-        self.session.save(Path(args["path"]))
+        self.session.save(Path(check_path(args["path"])))
         return {"path": args["path"], "time_s": self.session.time_s}, {}
 
     def cmd_restore(self, args, arrays):
         """Go back to a checkpoint written by ``save``."""
-        self.session.restore(Path(args["path"]), float(args["time_s"]))
+        self.session.restore(Path(check_path(args["path"])), float(args["time_s"]))
         return {"time_s": self.session.time_s}, {}
 
     def cmd_micro(self, args, arrays):
         """Microscopic measures; ``snapshot`` adds positions/velocities, ``vtk`` writes a dump."""
         res, out = self.session.micro(bool(args.get("snapshot", False)))
         if args.get("vtk"):
+            check_path(args["vtk"], "vtk")
             self.lmp.command(f"write_dump all custom/vtk {args['vtk']} id type radius x y z vx vy vz")
             if self.lmp.rank == 0:  # the contact rows are complete on rank 0
                 path = Path(args["vtk"])
@@ -154,8 +175,9 @@ class DemWorker:
         return {"natoms": lmp.get_natoms(), "ntimestep": lmp.extract_global_int("ntimestep")}, out
 
     def cmd_commands(self, args, arrays):
-        """Execute raw LIGGGHTS lines (a LIGGGHTS error ends the worker)."""
-        self.lmp.commands(args["lines"])
+        """Execute LIGGGHTS lines that pass the allow-list (all are checked first; a LIGGGHTS error ends the worker)."""
+        for line in check_lines(args.get("lines")):
+            self.lmp.command(line)
         return {}, {}
 
     def cmd_shutdown(self, args, arrays):
@@ -164,7 +186,7 @@ class DemWorker:
         return {}, {}
 
 
-def run_worker(bind: str, log_path, workdir, token: str | None = None, parent_pid: int | None = None,
+def run_worker(bind: str, log_path, workdir, secret: str | None, parent_pid: int | None = None,
                ranks: int = 1) -> None:
-    """Create a :class:`DemWorker` and serve until shutdown (or until ``parent_pid`` exits)."""
-    DemWorker(bind, log_path, workdir, token, parent_pid, ranks).serve()
+    """Create a :class:`DemWorker` and serve until shutdown (killed when ``parent_pid`` dies)."""
+    DemWorker(bind, log_path, workdir, secret, parent_pid, ranks).serve()
