@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -38,7 +39,7 @@ class FakeDemServer(threading.Thread):
                 return
             head, arrays = proto.decode(frames, key=self.key, kind=proto.REQUEST)
             self.seen.append(head)
-            if self.behaviour == "silent":
+            if self.behaviour == "silent" or (self.behaviour == "silent_after_3" and len(self.seen) > 3):
                 continue
             if self.behaviour == "error":
                 self.server.send(proto.reply_error(head["id"], head["step"], "remote says no", key=self.key))
@@ -235,3 +236,20 @@ def test_dead_process_is_detected_with_log_error(tmp_path):
     with pytest.raises(DemWorkerError) as exc:
         c.request("step", step=5, time_s=0.005)
     assert "died (exit code 1)" in str(exc.value) and "Invalid fix style" in exc.value.liggghts_error
+
+
+def test_step_hang_timeout_follows_the_measured_step_cost(tmp_path, monkeypatch):
+    # After 3 timed steps a silent worker is reported after max(HANG_MIN_S, 20 x mean step), not timeout_s.
+    import cosim.dem.client as client_mod
+
+    monkeypatch.setattr(client_mod, "HANG_MIN_S", 0.5)
+    addr = f"ipc://{tmp_path}/fake.sock"
+    FakeDemServer(addr, "silent_after_3").start()
+    c = _client(tmp_path, addr, timeout_s=60.0)
+    for k in range(3):
+        c.request("step", {"n_steps": 1}, step=k)
+    assert len(c.step_latencies) == 3 and max(c.step_latencies) < 0.02
+    t0 = time.monotonic()
+    with pytest.raises(DemWorkerError, match=r"no reply to 'step' within 0.5 s at step 3"):
+        c.request("step", {"n_steps": 1}, step=3)
+    assert time.monotonic() - t0 < 2.0

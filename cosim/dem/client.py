@@ -26,7 +26,7 @@ from ..errors import ConfigError, DemWorkerError, Problem
 from . import protocol as proto
 from .auth import ENV_VAR, curve_keys, find_secret, hello_proof, new_secret
 from .lammps import last_error_line
-from .liveness import children, parent_of, sample
+from .liveness import children, parent_of, pdeathsig_prefix, sample
 from .transport import Client, check_bind, ipc_address, private_socket_dir
 
 POLL_SLICE_S = 0.05
@@ -97,7 +97,7 @@ class DemClient:
                "--workdir", str(self.run_dir / "dem_work"), "--parent-pid", str(os.getpid())]
         env = {**os.environ, ENV_VAR: self.secret}
         if self.ranks > 1:
-            cmd = [*mpirun_prefix(self.ranks, env), *cmd, "--ranks", str(self.ranks)]
+            cmd = [*pdeathsig_prefix(sys.executable), *mpirun_prefix(self.ranks, env), *cmd, "--ranks", str(self.ranks)]
         self.stderr_path = self.run_dir / "dem_worker.stderr"
         with open(self.run_dir / "dem_worker.stdout", "wb") as out, open(self.stderr_path, "wb") as err:
             self.proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env, start_new_session=True)

@@ -5,6 +5,9 @@ when its parent (the master, or ``mpirun`` for ranks > 1) exits, at any point, a
 LIGGGHTS call; a watchdog thread (every 0.2 s) also kills it when the master pid is gone or has become a
 zombie (under ``mpirun`` the master is the grandparent; rank 0's death then makes ``mpirun`` end the job).
 
+``mpirun`` itself is started through :func:`pdeathsig_prefix` (an exec wrapper arming the same signal), so
+a killed master takes ``mpirun`` down at once, and with it every rank.
+
 Master side, :func:`sample` reads ``/proc/<pid>/stat`` of the worker processes: their state letters
 (``T``/``t`` = stopped by a signal or a debugger) and their total CPU time.
 """
@@ -85,6 +88,19 @@ def sample(pids) -> Sample:
             states[pid] = f[0]
             ticks += int(f[11]) + int(f[12])
     return Sample(states, ticks / CLK_TCK)
+
+
+_ARM_AND_EXEC = ("import ctypes, os, sys; ctypes.CDLL(None).prctl(1, 9, 0, 0, 0); "
+                 "os.getppid() == int(sys.argv[1]) or os._exit(1); os.execvp(sys.argv[2], sys.argv[2:])")
+
+
+def pdeathsig_prefix(python: str) -> list[str]:
+    """Command prefix that arms ``PR_SET_PDEATHSIG = SIGKILL`` for this process and then execs the rest.
+
+    For programs we do not control (``mpirun``): the signal survives ``execve``. The wrapper exits 1 if the
+    master is already gone when the signal is armed.
+    """
+    return [python, "-I", "-S", "-c", _ARM_AND_EXEC, str(os.getpid())]
 
 
 def die_with_parent(master_pid: int, mpirun: bool = False) -> None:
