@@ -42,8 +42,9 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("token_file", str, None, nullable=True,
         doc="connect mode: mode-0600 file holding the worker's secret (else $COSIM_DEM_TOKEN; spawned workers "
             "get a fresh secret per run)"),
-    Key("timeout_s", F, 120.0, "s", **POS, doc="a worker silent for longer is reported as hung (step requests: at most max(10 s, 20 x the "
-                                        "mean step); a stopped worker after 1 s)"),
+    Key("timeout_s", F, 120.0, "s", **POS,
+        doc="a worker silent for longer is reported as hung (step requests: at most max(10 s, 20 x the mean step); "
+            "a stopped worker after 1 s)"),
     Key("prepare_timeout_s", F, 3600.0, "s", **POS, doc="time allowed for preparing an uncached bed"),
     Key("cache_dir", str, None, nullable=True, doc="prepared-bed cache (default ~/.cache/cosim/beds)"),
     Key("micro_every_steps", int, 0, "-", min=0, doc="microscopic measures every N master steps (0 = off)"),
