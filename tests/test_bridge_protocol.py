@@ -134,6 +134,7 @@ def test_ipc_socket_dir_is_private_and_unpredictable(tmp_path):
     c = private_socket_dir(long_dir)
     addr = ipc_address(c)
     assert addr.startswith("ipc://") and len(addr) < 107 and (c.stat().st_mode & 0o777) == 0o700
+    c.rmdir()  # in the shared temp dir: do not leave it behind
     assert c.name.startswith("cosim-dem-") and c.name != "cosim-dem-" and c.parent != long_dir
 
 
