@@ -74,9 +74,28 @@ def base_on_lumped_subgrade(scene) -> bool:
 
 
 def static_support_N_m(track_cfg) -> float:
-    """Equivalent static support of a DEM sleeper: both rail seats' ballast and subgrade springs in series."""
+    """Both rail seats' ballast and subgrade springs in series (without Zhai's shear coupling)."""
     kb, kf = track_cfg.ballast.kz_N_m, track_cfg.subgrade.kz_N_m
     return 2.0 / (1.0 / kb + 1.0 / kf)
+
+
+def lumped_support_N_m(scene, sleeper: int) -> float:
+    """Secant support stiffness of sleeper ``sleeper`` in the all-lumped twin of the scene's track.
+
+    Static solve with a wheel load over the sleeper on each rail: the force through its ballast springs over
+    its displacement. It includes the shear coupling of Zhai's blocks to their neighbours, which stiffens a
+    sleeper's support (by ~13 % on the default track against :func:`static_support_N_m`).
+    """
+    from .track.participant import TrackParticipant
+
+    cfg = scene.cfg
+    t = TrackParticipant(cfg.track, ["lumped"] * scene.n_sleepers, [0, 1], cfg.dt_s, cfg.integrator)
+    x = (sleeper + 0.5) * cfg.track.sleeper_spacing_m
+    t.set_inputs({"contact_x_m": [x, x], "contact_force_N": [[0, 0, -1.0e4], [0, 0, -1.0e4]]})
+    t.initialize(0.0)
+    u, sub = t.integrators["vertical"].u, t.vertical
+    zs, zb = u[sub.sleeper_dofs["z"][sleeper]], u[sub.block_dofs[:, sleeper]]
+    return float((cfg.track.ballast.kz_N_m * (zs - zb)).sum() / zs)
 
 
 def dead_load_N(track_cfg) -> float:
@@ -132,9 +151,10 @@ def record_bed(dem, rec) -> str:
                   "highest particle top under the sleeper per bin, before seating (the tamped seat)")
     rec.set_attrs("dem/bed", attrs)
     seat = dem.seat_info
+    nan = float("nan")
     line = (f"DEM bed: {meta.get('natoms')} particles, {meta.get('mass_kg', 0):.0f} kg, porosity "
-            f"{meta.get('porosity', float('nan')):.3f}, coordination {meta.get('coordination_number', float('nan')):.2f}, "
-            f"E {meta.get('youngs_modulus_Pa', float('nan')):.3g} Pa")
+            f"{meta.get('porosity', nan):.3f}, coordination {meta.get('coordination_number', nan):.2f}, "
+            f"E {meta.get('youngs_modulus_Pa', nan):.3g} Pa")
     if seat.get("target_N") is not None:
         line += f"; seated at {seat['tare_N'] / 1e3:.2f} kN (static load {seat['target_N'] / 1e3:.2f} kN)"
     return line

@@ -15,7 +15,7 @@ import numpy as np
 
 from .checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
 from .coupling import make_scheme
-from .dem_link import MicroRecorder, dead_load_N, kinematics_source, make_dem, record_bed, static_support_N_m
+from .dem_link import MicroRecorder, dead_load_N, kinematics_source, lumped_support_N_m, make_dem, record_bed
 from .errors import ConfigError, Problem, StabilityError
 from .fdm_scene import make_fdm
 from .progress import Progress
@@ -68,7 +68,8 @@ class Simulation:
         dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
         self.dem = dem_parts[0] if dem_parts else None
         if dem_parts:
-            self.track.dem_static_k_N_m = static_support_N_m(cfg.track)
+            self.track.dem_static_k_N_m = lumped_support_N_m(scene, int(self.track.dem_sleepers[0])) \
+                if len(self.track.dem_sleepers) else 0.0
             self.participants += dem_parts
             self.exchanges += dem_ex
             iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction

@@ -14,7 +14,7 @@ from cosim.dem.params import MaterialParams
 pytestmark = pytest.mark.liggghts
 
 WALLED = replace(SMALL_BED, lengthwise="walls", n_bays=2, sleeper_spacing_m=0.3, seed=3,
-                 material=MaterialParams(rolling_model="cdt"))
+                 material=MaterialParams(rolling_model="cdt", youngs_modulus_Pa=5.0e8))
 
 
 @pytest.fixture(scope="module")

@@ -54,6 +54,20 @@ def test_smoke_scene_complete_with_micro_outputs(smoke):
         assert d[i] < -1e-4 and F[i] > 0
 
 
+def test_dem_sleeper_carries_its_share_of_the_load(smoke):
+    # The DEM bed must carry its sleeper (issue 8): the DEM sleeper's peak rail-seat (fastener) force is at least
+    # half of its lumped neighbour's over the same axle passage (the soft bed of before gave 6 %), and the
+    # sleeper is seated under the track's static load: the measured seated reaction (the tare) matches the
+    # target (sleeper + rails' weight + static fastener load) within 5 %.
+    out, _ = smoke
+    with h5py.File(out) as f:
+        fc = f["observe/fastener_compression_N"][:]
+        bed = dict(f["dem/bed"].attrs)
+    assert fc[:, 0].max() >= 0.5 * fc[:, 1].max()
+    assert bed["seat_tare_N"] == pytest.approx(bed["seat_target_N"], rel=0.05)
+    assert bed["natoms"] > 1000 and 0.3 < bed["porosity"] < 0.5 and bed["coordination_number"] > 3.5
+
+
 def test_dem_vs_equivalent_lumped_support(tmp_path):
     # The DEM bed's secant stiffness at the peak (reaction change / sleeper displacement) defines an equivalent
     # linear support: the same track with that spring under the sleeper (a lumped participant in the DEM's

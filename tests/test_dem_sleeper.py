@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 
 from cosim.dem import BedParams, DemParticipant, DemProxyParams
+from cosim.dem.params import MaterialParams
 
 pytestmark = pytest.mark.liggghts
 
-#: A small, coarse bed (~400 spheres of 40-84 mm) for fast tests; softened modulus 5e8 Pa.
-SMALL_BED = BedParams(size_scale=1.5, depth_m=0.15, shoulder_width_m=0.1, sleeper_length_m=0.6,
+#: A small, coarse bed (~400 spheres of 40-84 mm) for fast tests of the bridge; softened modulus 5e8 Pa (no
+#: stiffening stages) and no crib: these tests check the coupling's mechanics, not the bed's stiffness.
+SMALL_BED = BedParams(size_scale=1.5, depth_m=0.15, crib_height_m=0.0, shoulder_width_m=0.1, sleeper_length_m=0.6,
                       sleeper_width_m=0.2, sleeper_spacing_m=0.4, settle_time_s=0.4, seating_force_N=500.0,
-                      compaction_stages=((2.0e4, 0.02),))
+                      compaction_stages=((2.0e4, 0.02),), material=MaterialParams(youngs_modulus_Pa=5.0e8))
 MASS_KG, LOAD_N, G = 60.0, -1500.0, 9.81
 DT_S, DAMP_NS_M = 1.0e-3, 1.5e4
 

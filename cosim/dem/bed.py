@@ -1,8 +1,8 @@
-"""Ballast bed preparation in the worker: insertion, settling, staged compaction, sleeper seating.
+"""Ballast bed preparation in the worker: insertion, settling, compaction, the sleeper's pocket, seating, stiffening.
 
-The stages are in :mod:`cosim.dem.bedsteps`. The prepared bed is cached as a LIGGGHTS restart file named by a hash of its
-parameters (:meth:`BedParams.cache_key`), with a JSON sidecar of measured facts
-(particle count, bed top, seated sleeper position), so a speed sweep prepares it once.
+The stages are in :mod:`cosim.dem.bedsteps`. The prepared bed is cached as a LIGGGHTS restart file named by a
+hash of its parameters (:meth:`BedParams.cache_key`), with a JSON sidecar of measured facts (particle count,
+mass, porosity, coordination number, seat profile, seated sleeper position), so a speed sweep prepares it once.
 """
 
 from __future__ import annotations
@@ -19,8 +19,15 @@ import numpy as np
 from . import bedsteps as st
 from .params import BedParams
 from .progress import PROGRESS_FILE, Progress
-from .scripts import (bed_mass_kg, box_lines, distribution_lines, insert_lines, section_area_m2,
-                      settings_lines, wall_lines)
+from .scripts import (
+    bed_mass_kg,
+    box_lines,
+    distribution_lines,
+    insert_lines,
+    section_area_m2,
+    settings_lines,
+    wall_lines,
+)
 
 
 def default_cache_dir() -> Path:
@@ -57,8 +64,8 @@ def prepare_bed(lmp, bed: BedParams, cache_dir: Path, workdir: Path) -> dict:
     prog.stage("settling")
     st.settle(lmp, bed.settle_time_s, dt0, prog)
     lmp.command(f"write_restart {stage_file}")
-    st.reload(lmp, bed, workdir, stage_file, youngs_Pa=e0, dt_s=dt0)
-    st.compact(lmp, bed, workdir, dt0, prog)
+    st.reload(lmp, bed, workdir, stage_file, friction=bed.settle_friction, youngs_Pa=e0, dt_s=dt0)
+    st.compact(lmp, bed, workdir, dt0, prog)  # with the low settling friction: vibratory compaction, dense
     compacted = workdir / "bed_compacted.restart"  # kept: the soft, compacted bed before the pocket is cut
     lmp.command(f"write_restart {compacted}")
     st.reload(lmp, bed, workdir, compacted, youngs_Pa=e0, dt_s=dt0, walls=())
@@ -90,7 +97,7 @@ def planned_particle_steps(bed: BedParams) -> float:
     moduli = bed.moduli_Pa()
     dt0 = bed.dt_limit_s(moduli[0])
     approach = 2.0 * bed.max_radius_m / st.PLATE_SPEED_M_S + 0.05
-    soft_s = (1.5 * bed.settle_time_s + sum(approach + d + 0.03 for _, d in bed.compaction_stages)
+    soft_s = (1.5 * bed.settle_time_s + sum(0.3 * approach + d + 0.1 for _, d in bed.compaction_stages)
               + 0.09 + approach)
     steps = soft_s / dt0 + sum(bed.stiffen_time_s * 1.5 / bed.dt_limit_s(e) for e in moduli[1:])
     return n * steps

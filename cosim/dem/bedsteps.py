@@ -3,7 +3,8 @@
 Order: the whole cross-section (the layer under the sleeper, crib and shoulders) is inserted and
 settled soft, compacted by a plate (tamping replica); the sleeper's pocket is cut into it with a flat
 seat, recessed in the middle (a tamped seat, not centre-bound); the sleeper is seated in it; the bed is
-stiffened in stages to the run's modulus with the sleeper held at the seating load. ``prog`` is a :class:`~cosim.dem.progress.Progress` that every run chunk reports to.
+stiffened in stages to the run's modulus with the sleeper held at the seating load. ``prog`` is a
+:class:`~cosim.dem.progress.Progress` that every run chunk reports to.
 """
 
 from __future__ import annotations
@@ -18,6 +19,9 @@ from .stl import write_box, write_rectangle_z
 
 CHUNK_STEPS = 25
 PLATE_SPEED_M_S = 0.1
+#: the compaction plate is lifted this much between stages (unloads the bed; a full particle size cost 0.9 s
+#: of simulated time per stage on the smoke bed)
+LIFT_M = 0.005
 #: y bins of the seat profile under the sleeper
 SEAT_BINS = 13
 
@@ -113,14 +117,13 @@ def compact(lmp, bed: BedParams, workdir: Path, dt: float, prog) -> None:
     for k, (pressure_Pa, duration_s) in enumerate(bed.compaction_stages):
         prog.stage(f"compaction {k + 1}/{len(bed.compaction_stages)} ({pressure_Pa / 1e3:.0f} kPa)")
         drive(lmp, "plate", "cmd_pvz", pressure_Pa * area, duration_s, dt, approach, prog)
-        _lift(lmp, "cmd_pvz", 2.0 * bed.max_radius_m, dt, prog)
+        _lift(lmp, "cmd_pvz", LIFT_M, dt, prog)
     run(lmp, max(1, round(0.02 / dt)), False, prog)
 
 
 def _under_sleeper(bed: BedParams, x: np.ndarray) -> np.ndarray:
-    """Particles within the sleeper's band along the track (one particle radius of margin)."""
-    hw = bed.sleeper_width_m / 2.0 + bed.max_radius_m
-    return np.abs(x[:, 0] - bed.sleeper_x_m) < hw
+    """Particles whose centre lies in the sleeper's band along the track."""
+    return np.abs(x[:, 0] - bed.sleeper_x_m) < bed.sleeper_width_m / 2.0
 
 
 def seat_profile(lmp, bed: BedParams) -> dict:
@@ -219,6 +222,20 @@ def seat_lines(bed: BedParams, workdir: Path, center) -> list[str]:
             "variable cmd_svz equal 0"]
 
 
+def quench(lmp, dt: float, prog, cycles: int = 6, interval_s: float = 0.002) -> float:
+    """Kinetic-energy quenching: zero every velocity and spin, run ``interval_s``, ``cycles`` times.
+
+    Each stiffening stage releases elastic energy; without this ~90 spheres of the smoke bed (caged between
+    the sleeper's sides and the crib) kept rattling at up to 1 m/s. Returns the fastest speed after it.
+    """
+    n = max(1, round(interval_s / dt))
+    for _ in range(cycles):
+        lmp.command("velocity all set 0.0 0.0 0.0")
+        lmp.atom_array("omega", 3)[:] = 0.0  # each rank's own atoms (a view of LIGGGHTS' array)
+        run(lmp, n, False, prog)
+    return max_speed(lmp)
+
+
 def stiffen(lmp, bed: BedParams, workdir: Path, stage_file: Path, center, prog) -> list[dict]:
     """Raise the modulus in stages to the run's value, re-equilibrating under the seating load each time."""
     out = []
@@ -230,10 +247,16 @@ def stiffen(lmp, bed: BedParams, workdir: Path, stage_file: Path, center, prog) 
         reload(lmp, bed, workdir, stage_file, youngs_Pa=youngs, dt_s=dt)
         lmp.commands(seat_lines(bed, workdir, center))
         set_walls(lmp, bed, ("Sseat",), replace=False)
-        hold = bed.stiffen_time_s * (3.0 if k == len(moduli) - 2 else 1.0)  # the last one settles longer
+        last = k == len(moduli) - 2
+        hold = bed.stiffen_time_s * (3.0 if last else 1.0)  # the last one settles longer
         force = drive(lmp, "Sseat", "cmd_svz", bed.seating_force_N, hold, dt, 2 * bed.stiffen_time_s, prog,
                       stiffness_N_m=bed_stiffness_N_m(youngs))
-        out.append({"youngs_Pa": youngs, "dt_s": dt, "seat_force_N": force, "max_speed_m_s": max_speed(lmp)})
+        v_before = max_speed(lmp)
+        v_after = quench(lmp, dt, prog, cycles=18 if last else 6)
+        force = drive(lmp, "Sseat", "cmd_svz", bed.seating_force_N, bed.stiffen_time_s / 2, dt,
+                      bed.stiffen_time_s, prog, stiffness_N_m=bed_stiffness_N_m(youngs))
+        out.append({"youngs_Pa": youngs, "dt_s": dt, "seat_force_N": force, "max_speed_m_s": v_before,
+                    "max_speed_quenched_m_s": v_after, "max_speed_end_m_s": max_speed(lmp)})
     return out
 
 

@@ -84,7 +84,7 @@ class BedParams:
     sleeper_spacing_m: float = 0.6
     n_bays: int = 1
     lengthwise: str = "periodic"
-    solid_fraction: float = 0.56
+    solid_fraction: float = 0.6
     settle_friction: float = 0.05
     settle_time_s: float = 0.25
     compaction_stages: tuple[tuple[float, float], ...] = ((2.0e4, 0.04), (5.0e4, 0.04), (1.0e5, 0.04))
