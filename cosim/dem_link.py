@@ -16,7 +16,6 @@ import numpy as np
 
 from .block_link import BlockLink, artificial_boundary
 from .coupling import Exchange
-from .subgrade_link import SubgradeBase
 
 G_M_S2 = 9.81
 
@@ -46,11 +45,6 @@ def make_dem(scene, run_dir: str | Path):
     ex = [Exchange(sleeper, a, "dem", b) for a, b in TO_DEM]
     back = [Exchange("dem", a, sleeper, b) for a, b in FROM_DEM]
     parts = [dem]
-    if base_on_lumped_subgrade(scene):
-        sub = scene.cfg.track.subgrade
-        parts.append(SubgradeBase(2 * sub.kz_N_m, 2 * sub.cz_Ns_m, scene.cfg.dt_s))
-        ex += [Exchange("dem", "base_load_change_N", "subgrade_base", "base_load_change_N"),
-               Exchange("subgrade_base", "base_velocity_m_s", "dem", "base_velocity_m_s")]
     if scene.cfg.dem.block_coupling:
         bal = scene.cfg.track.ballast
         d, bed = scene.cfg.dem, params.bed
@@ -65,12 +59,6 @@ def make_dem(scene, run_dir: str | Path):
                Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
                Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
     return parts, ex + back, back
-
-
-def base_on_lumped_subgrade(scene) -> bool:
-    """True when the DEM sleeper's zone has the lumped subgrade (an FDM subgrade keeps a fixed base)."""
-    return all(s == "lumped" for s, b in zip(scene.zone_of_sleeper("subgrade"), scene.zone_of_sleeper("ballast"),
-                                             strict=True) if b == "dem")
 
 
 def static_support_N_m(track_cfg) -> float:

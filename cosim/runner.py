@@ -131,6 +131,8 @@ class Simulation:
             rec.channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
                                                                     "seated value")
             rec.channel("dem/sleeper_displacement_m", (3,), "m", "DEM sleeper displacement from static equilibrium")
+            rec.channel("dem/base_load_change_N", (), "N", "particles' push on the bed's (fixed) base minus its "
+                                                          "seated value: the change of the bed's load on the subgrade")
         if self.fdm is not None:
             n = len(self.track.anchors)
             rec.channel("fdm/anchor_z_m", (n,), "m", "FDM body displacement where the track is anchored (up +)")
@@ -159,6 +161,7 @@ class Simulation:
             d = self.dem.get_outputs()
             row["dem/reaction_change_N"] = d["reaction_change_N"]
             row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
+            row["dem/base_load_change_N"] = float(d["base_load_change_N"][0])
             owner = fo if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
             row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
         if self.scene.cfg.coupling.scheme == "implicit":

@@ -68,9 +68,20 @@ def test_cache_key_changes_with_any_parameter_and_survives_json():
 
 def test_bed_mass_of_the_trapezoid():
     bed = BedParams()
-    # hand value: ((3.6 + 3.6 + 2 * 1.75 * 0.35) / 2) * 0.35 m^2 * 0.6 m * 0.52 * 2600 kg/m^3
-    area = (3.6 + 3.6 + 2 * 1.75 * 0.35) / 2 * 0.35
-    assert bed_mass_kg(bed) == pytest.approx(area * 0.6 * 0.52 * 2600, rel=1e-12)
+    # hand value: the section up to the crib top (0.35 m under the sleeper + its 0.2 m height), top 3.6 m wide,
+    # slopes 1.75: ((3.6 + 3.6 + 2 * 1.75 * 0.55) / 2) * 0.55 m^2 * 0.6 m * 0.6 * 2600 kg/m^3
+    area = (3.6 + 3.6 + 2 * 1.75 * 0.55) / 2 * 0.55
+    assert bed_mass_kg(bed) == pytest.approx(area * 0.6 * 0.6 * 2600, rel=1e-12)
+    assert bed.height_m == pytest.approx(0.55) and bed.half_width_at(bed.height_m) == pytest.approx(1.8)
+
+
+def test_moduli_of_the_preparation_end_at_the_run_modulus():
+    bed = BedParams()
+    e = bed.moduli_Pa()
+    assert e[0] == 5.0e8 and e[-1] == 5.5e10 and len(e) == bed.stiffen_stages + 1
+    assert np.allclose(np.diff(np.log(e)), np.log(110) / bed.stiffen_stages)  # geometric steps
+    soft = replace(bed, material=MaterialParams(youngs_modulus_Pa=5.0e8))
+    assert soft.moduli_Pa() == [5.0e8] and soft.material.softened and not bed.material.softened
 
 
 def test_equal_mass_groups_and_force_spreading():

@@ -54,6 +54,8 @@ class DemProxyParams:
     vtk_dir: str | None = None
     keep_checkpoints: int = 8
     ranks: int = 1
+    consolidation_N: float = 0.0
+    consolidation_cycles: int = 0
 
     def validate(self) -> None:
         """Raise :class:`ConfigError` with every problem (bed included)."""
@@ -90,7 +92,7 @@ class DemParticipant(Participant):
     """
 
     input_names = ("sleeper_velocity_m_s", "sleeper_omega_rad_s", "boundary_force_N",
-                   "sleeper_displacement_m", "sleeper_rotation_rad", "base_velocity_m_s")
+                   "sleeper_displacement_m", "sleeper_rotation_rad")
     output_names = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m",
                     "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2",
                     "base_force_N", "reaction_change_N", "reaction_torque_change_Nm", "base_load_change_N")
@@ -109,7 +111,7 @@ class DemParticipant(Participant):
         self.bed_meta: dict = {}
         self.micro_history: list[dict] = []
         self._inputs = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
-                        "boundary_force_N": np.zeros((self.params.n_groups, 3)), "base_velocity_m_s": np.zeros(1)}
+                        "boundary_force_N": np.zeros((self.params.n_groups, 3))}
         #: static load the seated sleeper carries at the start (its weight and the track's static fastener
         #: loads), set by the scene before :meth:`initialize`; ``None`` keeps the prepared bed's seating load
         self.seat_force_N: float | None = None
@@ -149,7 +151,8 @@ class DemParticipant(Participant):
                                          timeout_s=p.prepare_timeout_s)
         layer = p.boundary_layer_m if p.boundary_layer_m is not None else 2 * p.bed.max_radius_m
         res, arrays = self._req("setup", {"n_groups": p.n_groups, "boundary_layer_m": layer,
-                                          "seat_force_N": self.seat_force_N})
+                                          "seat_force_N": self.seat_force_N, "consolidation_N": p.consolidation_N,
+                                          "consolidation_cycles": p.consolidation_cycles})
         self.handshake, _ = self._req("hello")
         if "sleeper_center_m" in res:  # seated again under the scene's static load
             self.bed_meta = {**self.bed_meta, "sleeper_center_m": res["sleeper_center_m"]}
@@ -162,6 +165,7 @@ class DemParticipant(Participant):
         self._outputs["reaction_force_N"] = self.tare_force_N.copy()
         self._outputs["reaction_torque_Nm"] = self.tare_torque_Nm.copy()
         self._outputs["base_force_N"] = self.tare_base_N.copy()
+
         self.seat_info["tare_N"] = float(self.tare_force_N[2])
 
     def _check_atoms(self, natoms) -> None:
@@ -182,7 +186,7 @@ class DemParticipant(Participant):
         path.parent.mkdir(parents=True, exist_ok=True)
         self._req("save", {"path": str(path)})
         rest = {"sleeper_velocity_m_s": np.zeros(3), "sleeper_omega_rad_s": np.zeros(3),
-                "boundary_force_N": np.zeros((self.params.n_groups, 3)), "base_velocity_m_s": np.zeros(1)}
+                "boundary_force_N": np.zeros((self.params.n_groups, 3))}
         _, arrays = self._req("step", {"n_steps": self.TARE_STEPS, "dt_s": self.dem_dt_s}, rest)
         self._req("restore", {"path": str(path), "time_s": self._dem_time_s})
         return (arrays["reaction_force_N"].copy(), arrays["reaction_torque_Nm"].copy(),

@@ -31,6 +31,10 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
     Key("restitution", F, 0.5, "-", min=0.0, max=1.0, min_open=True, doc="coefficient of restitution"),
     Key("rolling_friction", F, 0.1, "-", min=0.0, doc="rolling resistance coefficient"),
     Key("rolling_model", str, "epsd2", choices=("epsd2", "cdt"), doc="LIGGGHTS rolling resistance model"),
+    Key("consolidation_load_N", F, 6.0e4, "N", min=0.0,
+        doc="the DEM sleeper is cycled to this load and back before the run (consolidation by traffic and the "
+            "dynamic stabiliser; default about twice the static sleeper load under the paper's 80 kN wheels)"),
+    Key("consolidation_cycles", int, 3, "-", min=0, max=20, doc="consolidation cycles (0: none)"),
     Key("n_groups", int, 17, "-", min=1, max=200, doc="equal-mass particle groups (paper: 17)"),
     Key("block_coupling", bool, False,
         doc="couple the groups to the neighbouring lumped blocks (Eq. 4): shear toward the blocks, normal (along "
@@ -88,7 +92,8 @@ def proxy_params(d: dict, seed: int, run_dir: str | Path, sleeper_spacing_m: flo
                           log_path=str(run_dir / "liggghts.log"), timeout_s=d["timeout_s"],
                           prepare_timeout_s=d["prepare_timeout_s"], micro_interval_steps=d["micro_every_steps"],
                           micro_snapshots=d["micro_snapshots"], vtk_dir=str(run_dir / "vtk") if d["vtk"] else None,
-                          ranks=d["ranks"])
+                          ranks=d["ranks"], consolidation_N=d["consolidation_load_N"],
+                          consolidation_cycles=d["consolidation_cycles"])
 
 
 def _free_port() -> int:

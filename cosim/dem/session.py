@@ -88,18 +88,27 @@ class CouplingSession:
         """Current (moved) sleeper reference point."""
         return self.lmp.extract_fix_vector("S", 9)[6:9]
 
-    def seat(self, force_N: float, duration_s: float = 0.01) -> dict:
-        """Press the sleeper (P-controlled, vertical) until the ballast carries ``force_N``, hold, restart the clock.
+    def seat(self, force_N: float, consolidation_N: float = 0.0, cycles: int = 0, duration_s: float = 0.01) -> dict:
+        """Seat the sleeper under the scene's static load ``force_N``, after ``cycles`` consolidation cycles.
 
-        The track's static equilibrium sets ``force_N`` (its weight and its static fastener loads); the
-        prepared bed was seated at ``seating_force_N``. Returns the seated centre and the force reached.
+        Each cycle servos the sleeper (vertically) to ``consolidation_N`` and back to ``force_N`` (the
+        consolidation a new track gets from its first trains and the dynamic stabiliser: the seat's few
+        highest stones are pushed into place, and the bed reloads elastically up to that load). A
+        kinetic-energy quench and a hold at ``force_N`` follow; then the clock restarts. The track's
+        static equilibrium sets ``force_N`` (weight and static fastener loads); the prepared bed was seated
+        at ``seating_force_N``. Returns the seated centre and the force reached.
         """
-        from .bedsteps import bed_stiffness_N_m, drive
+        from .bedsteps import bed_stiffness_N_m, drive, quench
 
-        dt = self.lmp.extract_global_float("dt")
-        force = drive(self.lmp, "S", "cmd_vz", float(force_N), duration_s, dt, 2 * duration_s,
-                      stiffness_N_m=bed_stiffness_N_m(self.bed.material.youngs_modulus_Pa))
-        self.lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
+        lmp = self.lmp
+        dt = lmp.extract_global_float("dt")
+        k = bed_stiffness_N_m(self.bed.material.youngs_modulus_Pa)
+        for _ in range(int(cycles) if consolidation_N > force_N else 0):
+            drive(lmp, "S", "cmd_vz", float(consolidation_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
+            drive(lmp, "S", "cmd_vz", float(force_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
+        quench(lmp, dt, None)
+        force = drive(lmp, "S", "cmd_vz", float(force_N), duration_s, dt, 2 * duration_s, stiffness_N_m=k)
+        lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
         c = self.reference_point()
         self.t_acc = c - self.center0
         self.seated_center = c.copy()
@@ -107,9 +116,8 @@ class CouplingSession:
         return {"sleeper_center_m": c.tolist(), "seat_force_N": force}
 
     def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
-             dt_s: float | None = None, base_velocity_m_s: float = 0.0) -> dict:
-        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin, the base's vertical
-        velocity (the subgrade top) and the group forces."""
+             dt_s: float | None = None) -> dict:
+        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin and the group forces."""
         lmp = self.lmp
         if dt_s is not None and dt_s != lmp.extract_global_float("dt"):
             if dt_s > self.bed.dt_limit_s() * (1 + 1e-12):
@@ -124,8 +132,7 @@ class CouplingSession:
         velocity = np.asarray(velocity, float)
         c_rot = self.reference_point() - self.t_acc
         v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
-        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz", "vb"), (*v_cmd, *omega, base_velocity_m_s),
-                             strict=True):
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=True):
             lmp.command(f"variable cmd_{name} equal {val:.17g}")
         x = lmp.all_atoms("x", 3)
         g = grp.assign(x[:, 1], self.edges)

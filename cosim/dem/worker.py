@@ -20,8 +20,6 @@ import os
 import traceback
 from pathlib import Path
 
-import numpy as np
-
 from . import micro
 from . import protocol as proto
 from .allowlist import check_lines, check_path
@@ -138,17 +136,16 @@ class DemWorker:
                                        args.get("n_groups", 17), args.get("boundary_layer_m", 0.0))
         seat = {}
         if args.get("seat_force_N") is not None:
-            seat = self.session.seat(float(args["seat_force_N"]))
+            seat = self.session.seat(float(args["seat_force_N"]), float(args.get("consolidation_N", 0.0)),
+                                     int(args.get("consolidation_cycles", 0)))
         return {"natoms": self.lmp.get_natoms(), "dem_dt_s": self.lmp.extract_global_float("dt"),
                 "group_edges_y_m": self.session.edges.tolist(), **seat}, self.session.group_outputs()
 
     def cmd_step(self, args, arrays):
         """Run ``n_steps`` with the sleeper velocity, spin and group boundary forces."""
         s = self.session
-        base_v = arrays.get("base_velocity_m_s")
         out = s.step(int(args["n_steps"]), arrays["sleeper_velocity_m_s"], arrays["sleeper_omega_rad_s"],
-                     arrays["boundary_force_N"], args.get("dt_s"),
-                     0.0 if base_v is None else float(np.asarray(base_v).reshape(-1)[0]))
+                     arrays["boundary_force_N"], args.get("dt_s"))
         return {"time_s": s.time_s, "ntimestep": self.lmp.extract_global_int("ntimestep"),
                 "run_wall_s": s.run_wall_s, "natoms": self.lmp.get_natoms()}, out
 
