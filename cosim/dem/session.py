@@ -15,7 +15,11 @@ from .params import BedParams
 from .scripts import render, wall_lines
 from .stl import write_box
 
-WALL_ID_COL = 9  # 1-based column of the particle ID in "wall/gran/local pos id force"
+WALL_ID_COL = 9
+#: a bed unloaded from its consolidation load is this much stiffer than on first loading (servo gain)
+UNLOADED_STIFFNESS_FACTOR = 2.0
+#: seating: servo passes (each aimed off by the last error) and the accepted error of the force at rest
+SEAT_ITERATIONS, SEAT_TOLERANCE = 8, 0.02  # 1-based column of the particle ID in "wall/gran/local pos id force"
 
 
 class CouplingSession:
@@ -107,13 +111,29 @@ class CouplingSession:
             drive(lmp, "S", "cmd_vz", float(consolidation_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
             drive(lmp, "S", "cmd_vz", float(force_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
         quench(lmp, dt, None)
-        force = drive(lmp, "S", "cmd_vz", float(force_N), duration_s, dt, 2 * duration_s, stiffness_N_m=k)
+        force, passes = 0.0, []
+        for _ in range(SEAT_ITERATIONS):  # the unloaded bed creeps: servo on until it rests at the load
+            drive(lmp, "S", "cmd_vz", float(force_N), duration_s, dt, duration_s,
+                  stiffness_N_m=UNLOADED_STIFFNESS_FACTOR * k)
+            force = self._rest_force(dt)
+            passes.append(force)
+            if abs(force - force_N) < SEAT_TOLERANCE * max(abs(force_N), 1.0):
+                break
         lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
         c = self.reference_point()
         self.t_acc = c - self.center0
         self.seated_center = c.copy()
         self.pre = True
-        return {"sleeper_center_m": c.tolist(), "seat_force_N": force}
+        return {"sleeper_center_m": c.tolist(), "seat_force_N": force, "seat_passes_N": passes}
+
+    def _rest_force(self, dt: float, window_s: float = 0.002) -> float:
+        """Mean vertical ballast force on the sleeper held still over ``window_s`` (read every 5 steps)."""
+        n = max(1, round(window_s / dt / 5))
+        total = 0.0
+        for _ in range(n):
+            self.lmp.command("run 5 pre no post no")
+            total += self.lmp.extract_fix_vector("S", 3)[2]
+        return total / n
 
     def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
              dt_s: float | None = None) -> dict:
