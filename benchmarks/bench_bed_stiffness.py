@@ -5,7 +5,8 @@ Usage::
     python benchmarks/bench_bed_stiffness.py [--bed smoke|paper] [--peak-kN 120] [--rate-mm-s 10]
         [--youngs-Pa 5.5e10] [--cache DIR] [--csv FILE]
 
-The seated sleeper (rigid, on the bed's fixed base) is pressed quasi-statically by displacement control:
+The sleeper is seated as in a scene (``--consolidation-kN`` x ``--cycles``, then ``--static-kN``), then
+pressed quasi-statically (rigid, on the bed's fixed base) by displacement control:
 down until the ballast carries ``--peak-kN`` (twice a peak dynamic sleeper load), then back up to the
 seated position, at ``--rate-mm-s``. Each master step of 1e-4 s sends the end-of-step displacement target;
 the reaction is the mean over the step. Reported: the curve (CSV on request), the secant stiffness from the
@@ -61,6 +62,9 @@ def main() -> None:
     ap.add_argument("--service-kN", type=float, default=55.0)
     ap.add_argument("--rate-mm-s", type=float, default=10.0)
     ap.add_argument("--youngs-Pa", type=float, default=None)
+    ap.add_argument("--static-kN", type=float, default=3.0)
+    ap.add_argument("--consolidation-kN", type=float, default=60.0)
+    ap.add_argument("--cycles", type=int, default=3)
     ap.add_argument("--cache", default=None)
     ap.add_argument("--csv", default=None)
     a = ap.parse_args()
@@ -69,7 +73,9 @@ def main() -> None:
         bed = replace(bed, material=replace(bed.material, youngs_modulus_Pa=a.youngs_Pa))
     run = Path(tempfile.mkdtemp(prefix="bedk-"))
     p = DemParticipant("dem", DemProxyParams(bed=bed, run_dir=str(run), cache_dir=a.cache or str(default_cache_dir()),
-                                             timeout_s=600.0))
+                                             timeout_s=600.0, consolidation_N=a.consolidation_kN * 1e3,
+                                             consolidation_cycles=a.cycles))
+    p.seat_force_N = a.static_kN * 1e3
     t0 = time.perf_counter()
     p.initialize()
     t1 = time.perf_counter()

@@ -1,7 +1,9 @@
 # The paper's scene (Fig. 1): 132 m, 220 sleepers (50 left transition + 20 core + 150 right transition),
 # the CRH380A-type coach at 300 km/h on German low-interference irregularities, DEM ballast under the 10th
 # sleeper of the core zone (sleeper index 59), lumped elsewhere. Paper bed: special-grade 22.4-63 mm grading,
-# ~17k spheres (prepared once, ~8 min, then cached). Speed sweep:
+# granite modulus, the full cross-section with crib and shoulders (~29k spheres, ~2 t; prepared once, then
+# cached), the sleeper consolidated (3 cycles to 60 kN) and seated under the track's static load, the
+# particle-mass block coupling (Eq. 4) toward the neighbouring lumped blocks. Speed sweep:
 #   make sweep SCENE=configs/paper_300kmh.yaml SPEEDS="250 275 300 325 350"
 title: paper scene - coach over DEM ballast under core sleeper 10, 300 km/h
 seed: 1
@@ -23,7 +25,8 @@ vehicle:
   irregularity: {source: spectrum, spectrum: german_low, wavelength_min_m: 1.0, wavelength_max_m: 80.0, seed: 1}
 dem:
   bed: paper
-  micro_every_steps: 400     # every 10 ms
+  block_coupling: true       # Eq. (4): shear toward the neighbouring blocks, normal as an artificial boundary
+  micro_every_steps: 400     # every 40 ms at dt 1e-4 s
 coupling: {scheme: explicit}
 outputs:
   observe:

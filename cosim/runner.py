@@ -98,7 +98,7 @@ class Simulation:
     def initialize(self) -> None:
         """Static equilibrium of track and source together, then every other participant."""
         settle(self.track, self.source, self.exchanges)
-        if self.dem is not None and len(self.track.dem_sleepers):  # seated under the track's static load
+        if self.dem is not None and len(self.track.dem_sleepers) and self.scene.cfg.dem.seat_static:
             self.dem.seat_force_N = dead_load_N(self.scene.cfg.track) + float(self.track.dem_static_force_N[0])
         self.scheme.initialize(0.0)
 

@@ -18,6 +18,18 @@ def scene(sleepers=(50, 20, 150), overrides=(), **top):
     return scene_from_dict(raw, list(overrides))
 
 
+#: Overrides that make the smoke scene a soft bed as prepared (E = 5e8 Pa, one quick preparation, ~10x
+#: cheaper steps, no consolidation, no seating servo, which amplifies round-off): for tests of the bridge's
+#: plumbing (ranks, checkpoints, faults, VTK), not of the bed's physics, which run the real-modulus smoke
+#: scene (tests/test_dem_coupled.py).
+SOFT_SMOKE = ["dem.youngs_modulus_Pa=5e8", "dem.consolidation_cycles=0", "dem.seat_static=false"]
+
+
+def cli_sets(overrides) -> list[str]:
+    """``--set`` arguments of ``overrides``."""
+    return [a for o in overrides for a in ("--set", o)]
+
+
 def fit_order(h, err) -> float:
     """Slope of log(err) against log(h) by least squares."""
     return float(np.polyfit(np.log(h), np.log(err), 1)[0])

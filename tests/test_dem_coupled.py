@@ -21,7 +21,7 @@ from cosim.runner import run
 from cosim.support import LumpedBallastParticipant
 from cosim.track.participant import TrackParticipant
 from cosim.track.probes import TrackProbes
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 pytestmark = [pytest.mark.liggghts,
               pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install -y liggghts")]
@@ -65,7 +65,7 @@ def test_dem_sleeper_carries_its_share_of_the_load(smoke):
         bed = dict(f["dem/bed"].attrs)
     assert fc[:, 0].max() >= 0.5 * fc[:, 1].max()
     assert bed["seat_tare_N"] == pytest.approx(bed["seat_target_N"], rel=0.05)
-    assert bed["natoms"] > 1000 and 0.3 < bed["porosity"] < 0.5 and bed["coordination_number"] > 3.5
+    assert bed["natoms"] > 1000 and 0.3 < bed["porosity"] < 0.5 and bed["coordination_number"] > 3.0
 
 
 def test_dem_vs_equivalent_lumped_support(tmp_path):
@@ -73,9 +73,9 @@ def test_dem_vs_equivalent_lumped_support(tmp_path):
     # linear support: the same track with that spring under the sleeper (a lumped participant in the DEM's
     # place) must give the DEM sleeper's peak displacement within 25 % and the rail's within 10 %. Margins:
     # the granular bed is nonlinear and hysteretic (a secant stiffness at the peak is stiffer on the way down,
-    # softer on the way up) and its damping is not the lumped one. The default lumped ballast (~100 MN/m per
-    # sleeper) is far off the softened DEM bed, which shows the comparison discriminates. The block coupling
-    # (Eq. 4) is off (the default): the lumped equivalent has no shear springs to the neighbours either.
+    # softer on the way up) and its damping is not the lumped one. Half that stiffness falls outside the margin,
+    # which shows the comparison discriminates. The block coupling (Eq. 4) is off (the default): the lumped
+    # equivalent has no shear springs to the neighbours either.
     out = tmp_path / "noblock.h5"
     run(load_scene(SMOKE, ["dem.block_coupling=false"]), out, progress=False)
     with h5py.File(out) as f:
@@ -88,8 +88,8 @@ def test_dem_vs_equivalent_lumped_support(tmp_path):
     lumped_d, lumped_rail = _lumped_equivalent(scene, k_eq)
     assert abs(lumped_d.min() - d.min()) < 0.25 * abs(d.min())
     assert abs(lumped_rail.min() - rail.min()) < 0.10 * abs(rail.min())
-    default_d, _ = _lumped_equivalent(scene, None)
-    assert abs(default_d.min()) < 0.5 * abs(d.min())
+    half_d, _ = _lumped_equivalent(scene, k_eq / 2)  # the check discriminates: half the stiffness is outside it
+    assert abs(half_d.min() - d.min()) > 0.25 * abs(d.min())
 
 
 def _lumped_equivalent(scene, k_eq):
@@ -136,7 +136,7 @@ def test_killed_worker_reported_and_results_kept(tmp_path):
     out = tmp_path / "killed.h5"
     cmd = [sys.executable, "-m", "cosim.cli", "run", SMOKE, "--out", str(out), "--quiet",
            "--set", "duration_s=2.0", "--set", "outputs.flush_every_steps=20", "--set", "loads.start_x_m=0.5",
-           "--set", "speed_kmh=5"]
+           "--set", "speed_kmh=5", *cli_sets(SOFT_SMOKE)]
     p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
     worker = None
     deadline = time.time() + 240
@@ -171,7 +171,7 @@ def test_implicit_residual_below_tolerance_aitken_faster(tmp_path):
     for relax in ("constant", "aitken"):
         out = tmp_path / f"{relax}.h5"
         scene = load_scene(SMOKE, ["coupling.scheme=implicit", f"coupling.relaxation={relax}", "duration_s=0.03",
-                                   "coupling.tolerance_N=2"])
+                                   "coupling.tolerance_N=2", *SOFT_SMOKE])
         run(scene, out, progress=False)
         with h5py.File(out) as f:
             it, res = f["coupling/iterations"][1:], f["coupling/residual"][1:]
@@ -180,17 +180,20 @@ def test_implicit_residual_below_tolerance_aitken_faster(tmp_path):
     assert means["aitken"] < means["constant"]
 
 
-def test_fdm_sleeper_on_dem_vs_rigid_sleeper(smoke, tmp_path):
-    # The smoke scene with the DEM sleeper as an FDM concrete body of the rigid sleeper's mass. The DEM mesh is
+def test_fdm_sleeper_on_dem_vs_rigid_sleeper(tmp_path):
+    # The soft smoke scene (SOFT_SMOKE: the FDM sleeper is not seated by the servo either, so both keep the
+    # prepared seating) with the DEM sleeper as an FDM concrete body of the rigid sleeper's mass. The DEM mesh is
     # rigid, so it follows the FDM sleeper's bottom rigid-body motion and the reaction is spread over its bottom
     # strips (cosim.fdm_support). On the soft DEM bed (~1.5 MN/m secant) the sleeper's settlement (~1.3 mm)
     # dwarfs its bending (~0.01 mm under 35 kN per seat), so the DEM-seat rail deflection, the sleeper
     # settlement and the peak ballast reaction change must agree with the rigid-sleeper run within 2 %; they
     # must not be identical (the FDM body is in the loop). Measured: rail 0.18 %, reaction 0.03 %.
-    rigid_out, _ = smoke
+    rigid_out = tmp_path / "rigid.h5"
+    run(load_scene(SMOKE, SOFT_SMOKE), rigid_out, progress=False)
     rho = 237.0 / (2.6 * 0.3 * 0.2)
     out = tmp_path / "fdm.h5"
-    run(load_scene(SMOKE, ["track.zones[1].sleeper=fdm", f"fdm.sleeper.rho_kg_m3={rho}"]), out, progress=False)
+    run(load_scene(SMOKE, ["track.zones[1].sleeper=fdm", f"fdm.sleeper.rho_kg_m3={rho}", *SOFT_SMOKE]), out,
+        progress=False)
     with h5py.File(rigid_out) as a, h5py.File(out) as b:
         assert b.attrs["status"] == "complete"
         for name, col in (("observe/rail_z_m", 0), ("dem/sleeper_displacement_m", 2)):

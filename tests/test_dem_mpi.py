@@ -21,7 +21,7 @@ from cosim.config.scene import load_scene
 from cosim.dem.client import DemClient
 from cosim.errors import ConfigError, DemWorkerError
 from cosim.runner import run
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, liggghts_available
 
 SMOKE = "configs/smoke.yaml"
 NEEDS_LIGGGHTS = pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install -y liggghts")
@@ -40,7 +40,7 @@ def one_and_two_ranks(tmp_path_factory):
     out = {}
     for ranks in (1, 2):
         path = tmp / f"r{ranks}.h5"
-        run(load_scene(SMOKE, [f"dem.ranks={ranks}", "duration_s=0.03"]), path, progress=False)
+        run(load_scene(SMOKE, [f"dem.ranks={ranks}", "duration_s=0.03", *SOFT_SMOKE]), path, progress=False)
         with h5py.File(path) as f:
             assert f.attrs["status"] == "complete"
             out[ranks] = {k: f[k][:] for k in ("dem/reaction_change_N", "dem/sleeper_displacement_m",

@@ -7,7 +7,7 @@ import pytest
 from cosim.config.scene import load_scene
 from cosim.dem.micro import write_contacts_vtk
 from cosim.runner import run
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, liggghts_available
 
 
 def _read_polydata(path):
@@ -47,7 +47,8 @@ def test_smoke_scene_writes_particle_and_contact_vtk(tmp_path):
     # the contact file has one line per non-periodic pair contact, its points are the particles, and the
     # network carries the bed's weight (positive normal forces)
     out = tmp_path / "v.h5"
-    run(load_scene("configs/smoke.yaml", ["duration_s=0.003", "dem.micro_every_steps=15", "dem.vtk=true"]), out,
+    run(load_scene("configs/smoke.yaml", ["duration_s=0.003", "dem.micro_every_steps=15", "dem.vtk=true",
+                                          *SOFT_SMOKE]), out,
         progress=False)
     vtk = sorted((tmp_path / "v.h5.dem" / "vtk").glob("*.vtk"))
     particles = [p for p in vtk if p.name.startswith("ballast_") and "boundingBox" not in p.name]

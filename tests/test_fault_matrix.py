@@ -25,7 +25,7 @@ from cosim.dem import DemParticipant, DemProxyParams
 from cosim.dem.client import DemClient
 from cosim.dem.liveness import alive
 from cosim.errors import DemWorkerError
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 pytestmark = [pytest.mark.liggghts,
               pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install -y liggghts")]
@@ -148,7 +148,7 @@ def _tree(root: int) -> list[int]:
 def test_sigint_gives_rc_130_no_traceback_no_worker(tmp_path, during):
     out = tmp_path / "smoke.h5"
     run_dir = Path(str(out) + ".dem")
-    sets = ["--set", "speed_kmh=20", "--set", "duration_s=0.5"]  # long enough to be interrupted
+    sets = ["--set", "speed_kmh=20", "--set", "duration_s=0.5", *cli_sets(SOFT_SMOKE)]  # long enough to interrupt
     env = dict(os.environ)
     if during == "prepare":
         env["COSIM_BED_CACHE"] = str(tmp_path / "cold_cache")  # the smoke bed takes ~100 s to prepare cold

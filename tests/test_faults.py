@@ -18,7 +18,7 @@ import pytest
 from click.testing import CliRunner
 
 from cosim.cli import main
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 ROOT = Path(__file__).resolve().parents[1]
 ML = [str(ROOT / "configs/moving_load.yaml"), "--set", "duration_s=0.06", "--set", "run_length_m=25",
@@ -26,7 +26,7 @@ ML = [str(ROOT / "configs/moving_load.yaml"), "--set", "duration_s=0.06", "--set
 VEHICLE = [str(ROOT / "configs/vehicle_track.yaml"), "--set", "duration_s=0.03",
            "--set", "outputs.checkpoint_every_steps=170", "--set", "outputs.flush_every_steps=50"]
 SMOKE = [str(ROOT / "configs/smoke.yaml"), "--set", "outputs.checkpoint_every_steps=350",
-         "--set", "outputs.flush_every_steps=50"]
+         "--set", "outputs.flush_every_steps=50", *cli_sets(SOFT_SMOKE)]
 needs_root = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("mount") is None,
                                 reason="mounting a small tmpfs needs root")
 
@@ -187,7 +187,7 @@ def test_dem_resume_of_partial_run_handles_micro(tmp_path):
 @pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install liggghts")
 def test_lost_dem_particles_are_a_run_error(tmp_path):
     out = tmp_path / "lost.h5"
-    r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", SMOKE[0], "--set", "loads.wheels[0].vertical_N=5e7",
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", *SMOKE, "--set", "loads.wheels[0].vertical_N=5e7",
                         "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 1, r.stderr
     assert "DEM particles lost" in r.stderr and "at step" in r.stderr
@@ -199,7 +199,7 @@ def test_lost_dem_particles_are_a_run_error(tmp_path):
 def test_killed_during_bed_preparation_leaves_readable_file(tmp_path):
     # a bed not in the cache (own cache folder) is prepared for tens of seconds: kill the run meanwhile
     out = tmp_path / "prep.h5"
-    p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", SMOKE[0], "--out", str(out), "--quiet",
+    p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", *SMOKE, "--out", str(out), "--quiet",
                           "--set", f"dem.cache_dir={tmp_path / 'cache'}"], start_new_session=True)
     deadline = time.time() + 120
     while not (tmp_path / "prep.h5.dem").exists() and time.time() < deadline:

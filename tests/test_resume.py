@@ -11,11 +11,12 @@ import h5py
 import numpy as np
 import pytest
 
-from helpers import liggghts_available
+from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 ML = ["configs/moving_load.yaml", "--set", "duration_s=0.3", "--set", "run_length_m=25",
       "--set", "outputs.checkpoint_every_steps=500", "--set", "outputs.flush_every_steps=100"]
-SMOKE = ["configs/smoke.yaml", "--set", "outputs.checkpoint_every_steps=100", "--set", "outputs.flush_every_steps=50"]
+SMOKE = ["configs/smoke.yaml", "--set", "outputs.checkpoint_every_steps=100", "--set", "outputs.flush_every_steps=50",
+         *cli_sets(SOFT_SMOKE)]
 
 
 def _cosim(*args, **kw):

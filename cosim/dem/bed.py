@@ -92,15 +92,21 @@ def prepare_bed(lmp, bed: BedParams, cache_dir: Path, workdir: Path) -> dict:
 
 
 def planned_particle_steps(bed: BedParams) -> float:
-    """Rough particle-steps of a preparation (for the progress fraction and its ETA)."""
+    """Particle-steps a preparation is expected to take (for the progress fraction and its ETA).
+
+    Calibrated on the measured stage times of the paper bed: settling ~3 ``settle_time_s``, each compaction
+    stage its full approach and hold, each stiffening stage ~4.5 ``stiffen_time_s`` plus its quench.
+    """
     n = particles_per_kg(bed) * bed_mass_kg(bed)
     moduli = bed.moduli_Pa()
-    dt0 = bed.dt_limit_s(moduli[0])
     approach = 2.0 * bed.max_radius_m / st.PLATE_SPEED_M_S + 0.05
-    soft_s = (1.5 * bed.settle_time_s + sum(0.3 * approach + d + 0.1 for _, d in bed.compaction_stages)
-              + 0.09 + approach)
-    steps = soft_s / dt0 + sum(bed.stiffen_time_s * 1.5 / bed.dt_limit_s(e) for e in moduli[1:])
-    return n * steps
+    soft_s = 3.0 * bed.settle_time_s + sum(approach + d + st.LIFT_M / st.PLATE_SPEED_M_S
+                                           for _, d in bed.compaction_stages) + 0.1
+    steps = soft_s / bed.dt_limit_s(moduli[0])
+    for k, e in enumerate(moduli[1:]):
+        last = k == len(moduli) - 2
+        steps += (4.5 * bed.stiffen_time_s + (0.036 if last else 0.012)) / bed.dt_limit_s(e)
+    return 0.9 * n * steps  # ~15 % of the spheres go with the pocket
 
 
 def particles_per_kg(bed: BedParams) -> float:

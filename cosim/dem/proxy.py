@@ -152,7 +152,8 @@ class DemParticipant(Participant):
         layer = p.boundary_layer_m if p.boundary_layer_m is not None else 2 * p.bed.max_radius_m
         res, arrays = self._req("setup", {"n_groups": p.n_groups, "boundary_layer_m": layer,
                                           "seat_force_N": self.seat_force_N, "consolidation_N": p.consolidation_N,
-                                          "consolidation_cycles": p.consolidation_cycles})
+                                          "consolidation_cycles": p.consolidation_cycles},
+                                timeout_s=p.prepare_timeout_s)  # consolidation: minutes on a large bed
         self.handshake, _ = self._req("hello")
         if "sleeper_center_m" in res:  # seated again under the scene's static load
             self.bed_meta = {**self.bed_meta, "sleeper_center_m": res["sleeper_center_m"]}
@@ -253,7 +254,8 @@ class DemParticipant(Participant):
         path.parent.mkdir(parents=True, exist_ok=True)
         self._req("save", {"path": str(path)})
         return {"path": str(path), "serial": self._saves, "dem_time_s": self._dem_time_s,
-                "rotation": self._rotation.copy(),
+                "rotation": self._rotation.copy(), "tare": np.concatenate([self.tare_force_N, self.tare_torque_Nm,
+                                                                           self.tare_base_N]),
                 "outputs": self._get_outputs(), "inputs": {k: v.copy() for k, v in self._inputs.items()}}
 
     def _restore_state(self, state: Any) -> None:
@@ -264,6 +266,9 @@ class DemParticipant(Participant):
         self._req("restore", {"path": state["path"], "time_s": state["dem_time_s"]})
         self._dem_time_s = state["dem_time_s"]
         self._rotation = state["rotation"].copy()
+        if "tare" in state:  # a resumed run measures its references from the checkpointed run's seated state
+            t = np.asarray(state["tare"], float)
+            self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = t[:3].copy(), t[3:6].copy(), t[6:9].copy()
         self._targets = {}
         self._outputs = {k: v.copy() for k, v in state["outputs"].items()}
         self._inputs = {k: v.copy() for k, v in state["inputs"].items()}

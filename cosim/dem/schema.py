@@ -35,6 +35,9 @@ DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ball
         doc="the DEM sleeper is cycled to this load and back before the run (consolidation by traffic and the "
             "dynamic stabiliser; default about twice the static sleeper load under the paper's 80 kN wheels)"),
     Key("consolidation_cycles", int, 3, "-", min=0, max=20, doc="consolidation cycles (0: none)"),
+    Key("seat_static", bool, True,
+        doc="seat the (rigid) DEM sleeper under the track's static load after the consolidation cycles; false keeps "
+            "the prepared bed's seating (no cycles either)"),
     Key("n_groups", int, 17, "-", min=1, max=200, doc="equal-mass particle groups (paper: 17)"),
     Key("block_coupling", bool, False,
         doc="couple the groups to the neighbouring lumped blocks (Eq. 4): shear toward the blocks, normal (along "

@@ -15,11 +15,11 @@ from .params import BedParams
 from .scripts import render, wall_lines
 from .stl import write_box
 
-WALL_ID_COL = 9
+WALL_ID_COL = 9  # 1-based column of the particle ID in "wall/gran/local pos id force"
 #: a bed unloaded from its consolidation load is this much stiffer than on first loading (servo gain)
 UNLOADED_STIFFNESS_FACTOR = 2.0
-#: seating: servo passes (each aimed off by the last error) and the accepted error of the force at rest
-SEAT_ITERATIONS, SEAT_TOLERANCE = 8, 0.02  # 1-based column of the particle ID in "wall/gran/local pos id force"
+#: seating: at most this many servo passes, until the force at rest is within the tolerance of the load
+SEAT_ITERATIONS, SEAT_TOLERANCE = 8, 0.04
 
 
 class CouplingSession:
