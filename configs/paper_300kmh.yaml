@@ -2,8 +2,8 @@
 # the CRH380A-type coach at 300 km/h on German low-interference irregularities, DEM ballast under the 10th
 # sleeper of the core zone (sleeper index 59), lumped elsewhere. Paper bed: special-grade 22.4-63 mm grading,
 # granite modulus, the full cross-section with crib and shoulders (~29k spheres, ~2 t; prepared once, then
-# cached), the sleeper consolidated (3 cycles to 60 kN) and seated under the track's static load, the
-# particle-mass block coupling (Eq. 4) toward the neighbouring lumped blocks. Speed sweep:
+# cached), the sleeper consolidated (3 cycles to 60 kN) and seated under the track's static load. The
+# particle-mass block coupling (Eq. 4) stays off: on this bed it loosens it over the run (docs/dem.md). Speed sweep:
 #   make sweep SCENE=configs/paper_300kmh.yaml SPEEDS="250 275 300 325 350"
 title: paper scene - coach over DEM ballast under core sleeper 10, 300 km/h
 seed: 1
@@ -25,7 +25,7 @@ vehicle:
   irregularity: {source: spectrum, spectrum: german_low, wavelength_min_m: 1.0, wavelength_max_m: 80.0, seed: 1}
 dem:
   bed: paper
-  block_coupling: true       # Eq. (4): shear toward the neighbouring blocks, normal as an artificial boundary
+  block_coupling: false      # Eq. (4): measured to loosen the stiff bed (coordination 3.8 -> 2.5-2.9), docs/dem.md
   micro_every_steps: 400     # every 40 ms at dt 1e-4 s
 coupling: {scheme: explicit}
 outputs:
