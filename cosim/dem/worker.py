@@ -66,6 +66,7 @@ class DemWorker:
         self.server = Server(bind, secret, self.max_bytes) if self.root else None
         self.workdir = Path(workdir) if self.root else Path(workdir) / f"rank{self.comm.rank}"
         self.workdir.mkdir(parents=True, exist_ok=True)  # per rank: STL files are written without races
+        self.log_path = Path(log_path)
         self.lmp = Lammps(log_path, self.comm)
         self.session: CouplingSession | None = None
         self.bed = None
@@ -128,7 +129,27 @@ class DemWorker:
         cache = Path(check_path(str(args.get("cache_dir") or default_cache_dir()), "cache_dir"))
         self.meta = prepare_bed(self.lmp, self.bed, cache, self.workdir)
         self.cache_dir = cache
+        if not self.meta.get("cached"):
+            self._fresh_instance()
         return {k: v for k, v in self.meta.items() if k != "params"}, {}
+
+    def _fresh_instance(self) -> None:
+        """Continue in a new LIGGGHTS instance after preparing a bed, as a run on a cached bed does.
+
+        Measured: in the instance that prepared a bed (fixes made and removed, ``delete_atoms``), a later
+        ``write_restart`` of the coupled session segfaulted (CI, small test bed); from the cached restart it
+        never did. The preparation's log is kept beside the run's (``<log>.prepare``).
+        """
+        self.lmp.close()
+        if self.root and self.log_path.exists():
+            os.replace(self.log_path, self.log_path.with_name(self.log_path.name + ".prepare"))
+        from .bed import cache_paths
+        from .bedsteps import reload
+        from .lammps import Lammps  # only the worker loads LIGGGHTS
+
+        self.lmp = Lammps(self.log_path, self.comm)
+        reload(self.lmp, self.bed, self.workdir, cache_paths(self.bed, self.cache_dir)[0], walls=())
+        self.lmp.command("run 0 pre yes post no")  # the prepared state, as a cached bed loads it
 
     def cmd_setup(self, args, arrays):
         """Start the coupled session on the prepared bed."""
