@@ -183,7 +183,14 @@ class CouplingSession:
 
     # ------------------------------------------------------------ checkpoints
     def save(self, path: Path) -> None:
-        """Write a restart (positions, velocities, contact history, moved mesh)."""
+        """Write a restart (positions, velocities, contact history, moved mesh).
+
+        Right after a set-up or restore (no run since), the mesh contact-history fixes are not set up yet and
+        ``write_restart`` segfaulted in ``FixContactHistoryMesh::sort_contacts`` (CI, a save straight after a
+        restore): a ``run 0`` sets them up first (no step is taken; the next run still re-does the set-up).
+        """
+        if self.pre:
+            self.lmp.command("run 0 pre yes post no")
         self.lmp.command(f"write_restart {path}")
 
     def restore(self, path: Path, time_s: float) -> None:
