@@ -69,25 +69,17 @@ def bed_stiffness_N_m(youngs_Pa: float) -> float:
 
 
 def drive(lmp, fix: str, var: str, target_N: float, duration_s: float, dt: float, approach_s: float,
-          prog=None, stiffness_N_m: float = 3.0e6, tau_s: float = 2.0e-3, adaptive: bool = False) -> float:
+          prog=None, stiffness_N_m: float = 3.0e6, tau_s: float = 2.0e-3) -> float:
     """Servo a mesh vertically until it carries ``target_N``, held ``duration_s``; return the last force.
 
     Velocity ``(F - target) / (k tau)`` (at most ``PLATE_SPEED_M_S``): a first-order approach with time
     constant ``tau_s`` on a bed of stiffness ``k``. A fixed full-speed P law oscillates on a real-modulus
-    bed (measured: seating force anywhere between 7 N and 2.8 kN for a 3 kN target). ``adaptive`` takes
-    ``k`` from the last chunk's force and displacement change (never below ``stiffness_N_m``): a bed
-    unloaded from a higher load is much stiffer than on first loading.
+    bed (measured: seating force anywhere between 7 N and 2.8 kN for a 3 kN target).
     """
-    t_hold, t_all, first, force, k = 0.0, 0.0, True, 0.0, stiffness_N_m
-    last = None
+    t_hold, t_all, first, force = 0.0, 0.0, True, 0.0
     while t_hold < duration_s and t_all < approach_s + duration_s:
         force = 0.0 if first else lmp.extract_fix_vector(fix, 3)[2]
-        if adaptive and not first:
-            z = lmp.extract_fix_vector(fix, 9)[8]
-            if last is not None and abs(z - last[0]) > 1e-9:
-                k = max(stiffness_N_m, min(abs((force - last[1]) / (z - last[0])), 1e11))
-            last = (z, force)
-        v = float(np.clip((force - target_N) / (k * tau_s), -PLATE_SPEED_M_S, PLATE_SPEED_M_S))
+        v = float(np.clip((force - target_N) / (stiffness_N_m * tau_s), -PLATE_SPEED_M_S, PLATE_SPEED_M_S))
         lmp.command(f"variable {var} equal {v:.9g}")
         run(lmp, CHUNK_STEPS, first, prog)
         first = False
