@@ -63,7 +63,7 @@ def make_source(scene) -> Source:
     if cfg.vehicle is None:
         loads = MovingLoads(cfg.loads, scene.speed_m_s, name="source")
         return Source(loads, loads.contact_rails, loads.lateral, to_track, False)
-    from .vehicle.schema import build_vehicle
+    from .vehicle.builder import build_vehicle
 
     lo, hi = 0.5 * cfg.track.sleeper_spacing_m, (scene.n_sleepers - 0.5) * cfg.track.sleeper_spacing_m
     veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", track_length_m=hi - lo)

@@ -8,9 +8,10 @@ from cosim.irregularity import Irregularity
 from cosim.vehicle import VehicleParticipant, dof_labels, load_vehicle_file
 from cosim.vehicle import dynamics as dyn
 from cosim.vehicle.assembly import assemble
+from cosim.vehicle.builder import build_vehicle
 from cosim.vehicle.contact import hertz_compression
 from cosim.vehicle.model import VehicleModel
-from cosim.vehicle.schema import build_vehicle, validate_vehicle_section
+from cosim.vehicle.schema import validate_vehicle_section
 
 P = load_vehicle_file("crh380a")
 G = 9.81

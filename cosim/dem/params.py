@@ -263,3 +263,56 @@ def smoke_bed() -> BedParams:
 def paper_bed() -> BedParams:
     """Paper-like bed: special-grade 22.4-63 mm, full cross-section with crib, one bay."""
     return BedParams()
+
+
+MAX_RANKS = 64
+
+
+@dataclass(frozen=True)
+class DemProxyParams:
+    """Everything the proxy needs; SI-named plain fields for the scene config.
+
+    ``boundary_layer_m`` defaults to the largest particle diameter.
+    ``micro_interval_steps`` > 0 records :meth:`DemParticipant.micro` every so many
+    master steps into ``micro_history`` (with snapshots if ``micro_snapshots``).
+    Only the last ``keep_checkpoints`` snapshots of :meth:`save_state` are restorable.
+    ``token_file`` (connect mode): a mode-0600 file with the worker's secret (else ``$COSIM_DEM_TOKEN``);
+    a spawned worker gets a fresh secret per run.
+    """
+
+    bed: BedParams = field(default_factory=BedParams)
+    run_dir: str = "run/dem"
+    cache_dir: str | None = None
+    n_groups: int = 17
+    boundary_layer_m: float | None = None
+    address: str | None = None
+    connect: str | None = None
+    token_file: str | None = None
+    log_path: str | None = None
+    timeout_s: float = 120.0
+    prepare_timeout_s: float = 3600.0
+    micro_interval_steps: int = 0
+    micro_snapshots: bool = False
+    vtk_dir: str | None = None
+    keep_checkpoints: int = 8
+    ranks: int = 1
+    consolidation_N: float = 0.0
+    consolidation_cycles: int = 0
+
+    def validate(self) -> None:
+        """Raise :class:`ConfigError` with every problem (bed included)."""
+        problems = []
+        try:
+            self.bed.validate()
+        except ConfigError as exc:
+            problems += exc.problems
+        if self.n_groups < 1:
+            problems.append(Problem("dem.n_groups", self.n_groups, "an integer >= 1"))
+        if self.timeout_s <= 0:
+            problems.append(Problem("dem.timeout_s", self.timeout_s, "a number > 0"))
+        if not 1 <= self.ranks <= MAX_RANKS:
+            problems.append(Problem("dem.ranks", self.ranks, f"an integer in 1..{MAX_RANKS}"))
+        if self.keep_checkpoints < 1:
+            problems.append(Problem("dem.keep_checkpoints", self.keep_checkpoints, ">= 1"))
+        if problems:
+            raise ConfigError(problems)

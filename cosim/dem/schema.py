@@ -12,8 +12,7 @@ from pathlib import Path
 
 from ..config.schema import Key, Section
 from ..errors import ConfigError, Problem
-from .params import BedParams, paper_bed, smoke_bed
-from .proxy import MAX_RANKS, DemProxyParams
+from .params import MAX_RANKS, BedParams, DemProxyParams, paper_bed, smoke_bed
 
 F = float
 POS = {"min": 0.0, "min_open": True}

@@ -103,22 +103,6 @@ class VehicleParticipant(Participant):
         self._cache = None
         self._h_limit = None
 
-    # ------------------------------------------------------------ factory
-    @classmethod
-    def from_config(cls, section: Mapping, speed_kmh: float, irregularity=None, name: str = "vehicle",
-                    track_length_m: float | None = None) -> VehicleParticipant:
-        """Build from a scene ``vehicle`` section (validated; see :mod:`cosim.vehicle.schema`).
-
-        Raises
-        ------
-        cosim.errors.ConfigError
-            With every problem of the section (and a vehicle longer than ``track_length_m``).
-        """
-        from .schema import build_vehicle  # local import: schema imports this module
-
-        return build_vehicle(section, speed_kmh, irregularity=irregularity, name=name,
-                             track_length_m=track_length_m)
-
     # --------------------------------------------------------- properties
     @property
     def vehicle_length_m(self) -> float:
