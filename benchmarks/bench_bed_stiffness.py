@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.dem import DemParticipant, DemProxyParams
-from cosim.dem.bed import default_cache_dir
-from cosim.dem.params import paper_bed, smoke_bed
+from cosim.models.dem import DemParticipant, DemProxyParams
+from cosim.models.dem.bed import default_cache_dir
+from cosim.models.dem.params import paper_bed, smoke_bed
 
 DT_S = 1.0e-4
 KB_N_M, KF_N_M = 2.4e8, 6.5e7  # configs' track.ballast.kz_N_m, track.subgrade.kz_N_m (per rail seat)

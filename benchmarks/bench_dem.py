@@ -28,11 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.dem import BedParams, DemParticipant, DemProxyParams
-from cosim.dem.bed import cache_paths, default_cache_dir
-from cosim.dem.scripts import render, settings_lines, wall_lines
-from cosim.dem.session import WALL_ID_COL
-from cosim.dem.stl import write_box
+from cosim.models.dem import BedParams, DemParticipant, DemProxyParams
+from cosim.models.dem.bed import cache_paths, default_cache_dir
+from cosim.models.dem.scripts import render, settings_lines, wall_lines
+from cosim.models.dem.session import WALL_ID_COL
+from cosim.models.dem.stl import write_box
 
 
 def standalone(bed: BedParams, meta: dict, cache: Path, steps: int, substeps: int, work: Path) -> float:

@@ -12,8 +12,8 @@ import io
 import pstats
 import time
 
-from cosim.irregularity import Irregularity
-from cosim.vehicle import VehicleParticipant, load_vehicle_file
+from cosim.models.irregularity import Irregularity
+from cosim.models.vehicle import VehicleParticipant, load_vehicle_file
 
 
 def run(sim_seconds: float, dt_s: float = 1e-4) -> float:

@@ -14,7 +14,7 @@ import click
 
 from . import __version__
 from .errors import ConfigError, CosimError, Problem
-from .outpath import out_problems
+from .io.outpath import out_problems
 
 
 def _fail(exc: Exception, code: int) -> None:
@@ -80,10 +80,10 @@ def _refuse(problems: list[Problem]) -> None:
 
 def _resumed_scene(results, config, out, overrides):
     """The scene recorded in ``results`` (checked like a scene file), refusing extra scene arguments."""
-    from .checkpoint import resume_problems
     from .config.scene import scene_from_dict
     from .config.yamlread import parse_yaml
-    from .outpath import is_results_file
+    from .io.checkpoint import resume_problems
+    from .io.outpath import is_results_file
 
     given = [("CONFIG", config), ("--set", list(overrides) or None), ("--out", out)]
     _refuse([Problem(k, v, "not with --resume: a resumed run continues the scene recorded in RESULTS, into the "
@@ -133,7 +133,7 @@ def schema(fmt):
 
 
 def _attach_dem_worker() -> None:
-    from .dem.cli import dem_worker
+    from .models.dem.cli import dem_worker
 
     main.add_command(dem_worker)
 

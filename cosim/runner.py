@@ -13,17 +13,24 @@ from pathlib import Path
 
 import numpy as np
 
-from .checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
-from .coupling import make_scheme
-from .dem_link import MicroRecorder, dead_load_N, kinematics_source, lumped_support_N_m, make_dem, record_bed
+from .core.coupling import make_scheme
 from .errors import ConfigError, Problem, StabilityError
-from .fdm_scene import make_fdm
-from .progress import Progress
-from .provenance import metadata
-from .recorder import Recorder
-from .sources import VEHICLE_CHANNELS, make_source, settle
-from .track.participant import TrackParticipant
-from .track.probes import TrackProbes
+from .io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
+from .io.progress import Progress
+from .io.provenance import metadata
+from .io.recorder import Recorder
+from .links.fdm_anchors import make_fdm
+from .links.rail_fastener_sleeper import (
+    MicroRecorder,
+    dead_load_N,
+    kinematics_source,
+    lumped_support_N_m,
+    make_dem,
+    record_bed,
+)
+from .models.track.participant import TrackParticipant
+from .models.track.probes import TrackProbes
+from .scene.source import VEHICLE_CHANNELS, make_source, settle
 
 
 @dataclass
@@ -173,7 +180,7 @@ class Simulation:
         """Derived per-run measures of a vehicle run, written to ``measures/``; ``{}`` for moving loads."""
         if not self.is_vehicle:
             return {}
-        from .vehicle.measures import run_measures, summary_table
+        from .models.vehicle.measures import run_measures, summary_table
 
         rec.flush()
         f = rec.file

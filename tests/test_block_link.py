@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from cosim.block_link import BlockLink
+from cosim.links.particle_block import BlockLink
 
 KW, CW, DB = 7.8e7, 8.0e4, 0.09
 
@@ -48,7 +48,7 @@ def test_damping_carries_beta_3s():
 def test_normal_part_is_a_viscoelastic_boundary_along_the_track():
     # Eq. (4)'s normal part: F_n = -(beta_3p c_n u_n' + k_n u_n) per group along x, with k_n = alpha G A / R and
     # c_n = rho c_p A of the artificial boundary (closed forms); shear (z) untouched by an x motion.
-    from cosim.block_link import artificial_boundary
+    from cosim.links.particle_block import artificial_boundary
 
     kn, cn = artificial_boundary(7.7e7, 0.3, 1900.0, 0.13, 0.6)
     c_p = (2 * 7.7e7 * 0.7 / 0.4 / 1900.0) ** 0.5

@@ -10,9 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from cosim.dem import DemParticipant, DemProxyParams
-from cosim.dem.client import DemClient
 from cosim.errors import DemWorkerError
+from cosim.models.dem import DemParticipant, DemProxyParams
+from cosim.models.dem.client import DemClient
 
 pytestmark = pytest.mark.liggghts
 

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import zmq
 
-from cosim.dem import protocol as proto
-from cosim.dem.auth import curve_keys, hello_proof, new_secret, read_token_file, write_token_file
-from cosim.dem.client import DemClient
-from cosim.dem.transport import Server, check_bind, ipc_address, is_loopback, private_socket_dir
 from cosim.errors import ConfigError, DemWorkerError
+from cosim.models.dem import protocol as proto
+from cosim.models.dem.auth import curve_keys, hello_proof, new_secret, read_token_file, write_token_file
+from cosim.models.dem.client import DemClient
+from cosim.models.dem.transport import Server, check_bind, ipc_address, is_loopback, private_socket_dir
 
 SECRET = new_secret()
 KEY = curve_keys(SECRET).mac
@@ -241,7 +241,7 @@ def test_dead_process_is_detected_with_log_error(tmp_path):
 
 def test_step_hang_timeout_follows_the_measured_step_cost(tmp_path, monkeypatch):
     # After 3 timed steps a silent worker is reported after max(HANG_MIN_S, 20 x mean step), not timeout_s.
-    import cosim.dem.client as client_mod
+    import cosim.models.dem.client as client_mod
 
     monkeypatch.setattr(client_mod, "HANG_MIN_S", 0.5)
     addr = f"ipc://{tmp_path}/fake.sock"

@@ -10,9 +10,9 @@ import time
 
 import pytest
 
-from cosim.dem.auth import new_secret, write_token_file
-from cosim.dem.client import DemClient
 from cosim.errors import DemWorkerError
+from cosim.models.dem.auth import new_secret, write_token_file
+from cosim.models.dem.client import DemClient
 
 pytestmark = pytest.mark.liggghts
 
@@ -24,7 +24,7 @@ def _free_port() -> int:
 
 
 def _worker(tmp_path, bind, *extra, secret=None):
-    cmd = [sys.executable, "-m", "cosim.dem.cli", "--bind", bind, "--log", str(tmp_path / "w.log"), *extra]
+    cmd = [sys.executable, "-m", "cosim.models.dem.cli", "--bind", bind, "--log", str(tmp_path / "w.log"), *extra]
     env = {k: v for k, v in os.environ.items() if k != "COSIM_DEM_TOKEN"}
     if secret:
         env["COSIM_DEM_TOKEN"] = secret
@@ -87,7 +87,7 @@ def test_token_file_readable_by_others_is_refused(tmp_path):
 
 def test_spawned_worker_exits_when_its_master_dies(tmp_path):
     """A master killed without cleanup must not leave an orphan worker (parent-death signal)."""
-    code = ("import sys, time; from cosim.dem.client import DemClient; "
+    code = ("import sys, time; from cosim.models.dem.client import DemClient; "
             f"c = DemClient({str(tmp_path)!r}); print(c.request('hello')[0]['pid'], flush=True); time.sleep(60)")
     master = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     pid = int(master.stdout.readline())

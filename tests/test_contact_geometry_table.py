@@ -5,9 +5,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.vehicle import VehicleParticipant, load_vehicle_file
-from cosim.vehicle.builder import build_vehicle
-from cosim.vehicle.profiles import chn60_rail_mm, contact_table, read_profile, s1002_depth_mm, s1002_wheel_mm
+from cosim.models.vehicle import VehicleParticipant, load_vehicle_file
+from cosim.models.vehicle.builder import build_vehicle
+from cosim.models.vehicle.profiles import chn60_rail_mm, contact_table, read_profile, s1002_depth_mm, s1002_wheel_mm
 
 REF = Path("/work/shared/reference/profiles")
 needs_ref = pytest.mark.skipif(not (REF / "lma_wheel_mm.txt").is_file(), reason="reference profiles absent")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cosim.vehicle.contact import (
+from cosim.models.vehicle.contact import (
     hertz_compression,
     hertz_ellipse,
     hertz_force,
@@ -82,9 +82,9 @@ def test_gravitational_stiffness_and_spin_creep_of_wheelset():
     # lateral stiffness of a wheelset gains 2 N cos(d0) kappa from the tilted normal forces
     # (gravitational stiffness) and loses 2 f23 kappa cos(d0) / r0 from the spin-creep lateral forces.
     # Other terms (normal force change with cos(delta)) are < 0.1 %; 0.5 % tolerance.
-    from cosim.vehicle import dynamics as dyn
-    from cosim.vehicle import load_vehicle_file
-    from cosim.vehicle.model import VehicleModel
+    from cosim.models.vehicle import dynamics as dyn
+    from cosim.models.vehicle import load_vehicle_file
+    from cosim.models.vehicle.model import VehicleModel
 
     base = load_vehicle_file("crh380a").replace(conicity=0.0, flange_stiffness_N_m=0.0)
     kyy = []

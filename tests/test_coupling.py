@@ -8,12 +8,12 @@ all-lumped track; the implicit scheme must converge below tolerance, and Aitken 
 import numpy as np
 import pytest
 
-from cosim.coupling import AitkenRelaxation, ConstantRelaxation, Exchange, ExplicitScheme, ImplicitScheme
+from cosim.core.coupling import AitkenRelaxation, ConstantRelaxation, Exchange, ExplicitScheme, ImplicitScheme
 from cosim.errors import ParticipantError
-from cosim.loads import MovingLoads
-from cosim.support import LumpedBallastParticipant
-from cosim.track.participant import TrackParticipant
-from cosim.track.probes import TrackProbes
+from cosim.models.loads import MovingLoads
+from cosim.models.track.participant import TrackParticipant
+from cosim.models.track.probes import TrackProbes
+from doubles.lumped_ballast import LumpedBallastParticipant
 from helpers import scene
 
 N, J = 60, 30  # sleepers; the one handed to the separate participant

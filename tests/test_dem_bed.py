@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from test_dem_sleeper import SMALL_BED
 
-from cosim.dem.client import DemClient
-from cosim.dem.params import MaterialParams
+from cosim.models.dem.client import DemClient
+from cosim.models.dem.params import MaterialParams
 
 pytestmark = pytest.mark.liggghts
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.dem.client import DemClient
+from cosim.models.dem.client import DemClient
 
 pytestmark = pytest.mark.liggghts
 

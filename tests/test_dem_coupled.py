@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 from cosim.config.scene import load_scene
-from cosim.coupling import Exchange, ExplicitScheme
-from cosim.loads import MovingLoads
+from cosim.core.coupling import Exchange, ExplicitScheme
+from cosim.models.loads import MovingLoads
+from cosim.models.track.participant import TrackParticipant
+from cosim.models.track.probes import TrackProbes
 from cosim.runner import run
-from cosim.support import LumpedBallastParticipant
-from cosim.track.participant import TrackParticipant
-from cosim.track.probes import TrackProbes
+from doubles.lumped_ballast import LumpedBallastParticipant
 from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 pytestmark = [pytest.mark.liggghts,
@@ -148,7 +148,7 @@ def test_killed_worker_reported_and_results_kept(tmp_path):
         except (OSError, KeyError):
             ready = False
         if ready:
-            pids = subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{tmp_path.name}"], capture_output=True,
+            pids = subprocess.run(["pgrep", "-f", f"cosim.models.dem.cli.*{tmp_path.name}"], capture_output=True,
                                   text=True).stdout.split()
             worker = int(pids[0]) if pids else None
     assert worker is not None, "worker not found"
@@ -184,7 +184,7 @@ def test_fdm_sleeper_on_dem_vs_rigid_sleeper(tmp_path):
     # The soft smoke scene (SOFT_SMOKE: the FDM sleeper is not seated by the servo either, so both keep the
     # prepared seating) with the DEM sleeper as an FDM concrete body of the rigid sleeper's mass. The DEM mesh is
     # rigid, so it follows the FDM sleeper's bottom rigid-body motion and the reaction is spread over its bottom
-    # strips (cosim.fdm_support). On the soft DEM bed (~1.5 MN/m secant) the sleeper's settlement (~1.3 mm)
+    # strips (cosim.links.fdm_sleeper_bottom). On the soft DEM bed (~1.5 MN/m secant) the sleeper's settlement (~1.3 mm)
     # dwarfs its bending (~0.01 mm under 35 kN per seat), so the DEM-seat rail deflection, the sleeper
     # settlement and the peak ballast reaction change must agree with the rigid-sleeper run within 2 %; they
     # must not be identical (the FDM body is in the loop). Measured: rail 0.18 %, reaction 0.03 %.

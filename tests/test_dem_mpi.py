@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from cosim.config.scene import load_scene
-from cosim.dem.client import DemClient
 from cosim.errors import ConfigError, DemWorkerError
+from cosim.models.dem.client import DemClient
 from cosim.runner import run
 from helpers import SOFT_SMOKE, liggghts_available
 
@@ -107,7 +107,7 @@ def test_killed_rank_reported_with_mpirun_note(tmp_path):
 @NEEDS_LIGGGHTS
 @NEEDS_MPIRUN
 def test_two_rank_worker_exits_when_its_master_dies(tmp_path):
-    code = ("import time; from cosim.dem.client import DemClient; "
+    code = ("import time; from cosim.models.dem.client import DemClient; "
             f"c = DemClient({str(tmp_path)!r}, ranks=2); c.request('hello'); print('up', flush=True); time.sleep(60)")
     master = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     assert master.stdout.readline().strip() == "up"
@@ -120,7 +120,7 @@ def test_two_rank_worker_exits_when_its_master_dies(tmp_path):
 
 
 def _worker_pids(tmp_path) -> list[str]:
-    return subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{tmp_path.name}"], capture_output=True,
+    return subprocess.run(["pgrep", "-f", f"cosim.models.dem.cli.*{tmp_path.name}"], capture_output=True,
                           text=True).stdout.split()
 
 
@@ -141,7 +141,7 @@ def test_bad_ranks_rejected_naming_the_key(bad):
 @NEEDS_LIGGGHTS
 def test_worker_ranks_without_mpirun_refused(tmp_path):
     # --ranks 2 started without mpirun: MPI starts as a singleton of size 1; the worker says how to start it.
-    r = subprocess.run([sys.executable, "-m", "cosim.dem.cli", "--bind", f"ipc://{tmp_path}/w.sock",
+    r = subprocess.run([sys.executable, "-m", "cosim.models.dem.cli", "--bind", f"ipc://{tmp_path}/w.sock",
                         "--log", str(tmp_path / "w.log"), "--ranks", "2"], capture_output=True, text=True,
                        timeout=60, env={**os.environ, "COSIM_DEM_TOKEN": "x" * 64})
     assert r.returncode == 2 and "mpirun -np 2" in r.stderr

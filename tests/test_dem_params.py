@@ -8,13 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cosim.dem import groups as grp
-from cosim.dem.boundary import eq4_group_force
-from cosim.dem.params import BedParams, MaterialParams, bed_from_dict
-from cosim.dem.scripts import bed_mass_kg
-from cosim.dem.stl import box_triangles
-from cosim.dem.timestep import hertz_time_s, rayleigh_time_s
 from cosim.errors import ConfigError
+from cosim.models.dem import groups as grp
+from cosim.models.dem.boundary import eq4_group_force
+from cosim.models.dem.params import BedParams, MaterialParams, bed_from_dict
+from cosim.models.dem.scripts import bed_mass_kg
+from cosim.models.dem.stl import box_triangles
+from cosim.models.dem.timestep import hertz_time_s, rayleigh_time_s
 
 
 def test_rayleigh_time_of_a_known_case():
@@ -121,7 +121,7 @@ def test_sleeper_box_is_closed_with_outward_normals():
 
 
 def test_sliding_histogram_and_force_chains_on_constructed_contacts():
-    from cosim.dem import micro
+    from cosim.models.dem import micro
 
     mu = 0.5
     fn = np.array([10.0, 10.0, 10.0, 30.0])

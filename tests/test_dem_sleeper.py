@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.dem import BedParams, DemParticipant, DemProxyParams
-from cosim.dem.params import MaterialParams
+from cosim.models.dem import BedParams, DemParticipant, DemProxyParams
+from cosim.models.dem.params import MaterialParams
 
 pytestmark = pytest.mark.liggghts
 

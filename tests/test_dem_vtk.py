@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cosim.config.scene import load_scene
-from cosim.dem.micro import write_contacts_vtk
+from cosim.models.dem.micro import write_contacts_vtk
 from cosim.runner import run
 from helpers import SOFT_SMOKE, liggghts_available
 

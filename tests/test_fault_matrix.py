@@ -21,10 +21,10 @@ import pytest
 from test_bridge_faults import BOX
 from test_dem_sleeper import SMALL_BED
 
-from cosim.dem import DemParticipant, DemProxyParams
-from cosim.dem.client import DemClient
-from cosim.dem.liveness import alive
 from cosim.errors import DemWorkerError
+from cosim.models.dem import DemParticipant, DemProxyParams
+from cosim.models.dem.client import DemClient
+from cosim.models.dem.liveness import alive
 from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 
 pytestmark = [pytest.mark.liggghts,
@@ -95,7 +95,7 @@ def test_worker_stopped_or_killed_during_stepping(participant, sig):
 # ------------------------------------------------------------ the master killed
 MASTER = """
 import json, sys
-from cosim.dem.client import DemClient
+from cosim.models.dem.client import DemClient
 c = DemClient(sys.argv[1], ranks=int(sys.argv[3]))
 print(c.request("hello")[0]["pid"], flush=True)
 print("busy", flush=True)
@@ -133,7 +133,7 @@ def test_master_killed_leaves_no_worker(tmp_path, during, ranks):
 
 def _tree(root: int) -> list[int]:
     """``root`` and all its descendants."""
-    from cosim.dem.liveness import children
+    from cosim.models.dem.liveness import children
 
     out, todo = [], [root]
     while todo:
@@ -179,5 +179,5 @@ def test_sigint_gives_rc_130_no_traceback_no_worker(tmp_path, during):
 
 
 def _worker_pids(run_dir: Path) -> list[int]:
-    r = subprocess.run(["pgrep", "-f", f"cosim.dem.cli.*{run_dir}"], capture_output=True, text=True)
+    r = subprocess.run(["pgrep", "-f", f"cosim.models.dem.cli.*{run_dir}"], capture_output=True, text=True)
     return [int(p) for p in r.stdout.split()]

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from cosim.coupling import AitkenRelaxation, Exchange, ExplicitScheme, ImplicitScheme
-from cosim.fdm_participant import FdmSleeperParticipant
-from cosim.participant import Participant
+from cosim.core.coupling import AitkenRelaxation, Exchange, ExplicitScheme, ImplicitScheme
+from cosim.core.participant import Participant
+from cosim.models.fdm_bodies.participant import FdmSleeperParticipant
 
 K_PA_M, C_PA_S_M, F_N = 1e8, 2e5, 5e4
 

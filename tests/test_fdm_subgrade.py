@@ -5,7 +5,7 @@ import pytest
 
 import fdm
 from cosim.errors import NonFiniteError
-from cosim.fdm_participant import FdmSleeperParticipant, FdmSubgradeParticipant
+from cosim.models.fdm_bodies.participant import FdmSleeperParticipant, FdmSubgradeParticipant
 
 LAYERS = [{"thickness_m": 2.0, "E_Pa": 1.5e8, "nu": 0.3, "rho_kg_m3": 1950.0},
           {"thickness_m": 1.0, "E_Pa": 6.0e7, "nu": 0.35, "rho_kg_m3": 1800.0}]

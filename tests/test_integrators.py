@@ -3,7 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
-from cosim.integrators import make_integrator, zhai_stability_limit
+from cosim.numerics.integrators import make_integrator, zhai_stability_limit
 from helpers import fit_order
 
 W = 2 * np.pi  # 1 Hz oscillator
@@ -149,7 +149,7 @@ def test_point_springs_match_springs_in_the_stiffness():
     # Constant point springs handed to step() (Woodbury update of the factorised matrix in the implicit methods,
     # explicit in Zhai's) are the same linear system as the springs assembled into K: agreement to round-off
     # (1e-9 relative over 60 steps of a forced, damped chain).
-    from cosim.integrators import PointSprings
+    from cosim.numerics.integrators import PointSprings
 
     _assert_point_springs_are_assembled(
         PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, 0.0])))
@@ -160,7 +160,7 @@ def test_point_spring_dampers_match_the_assembled_system():
     # negative) via the Woodbury update with the effective coefficient k + c1 c (Newmark c1 = gamma / (beta h),
     # Wilson the theta point's 3 / (theta h)) are the integrator of K + U k U^T, C + U c U^T: agreement to
     # round-off (1e-9 relative over 60 steps), as for the springs alone.
-    from cosim.integrators import PointSprings
+    from cosim.numerics.integrators import PointSprings
 
     _assert_point_springs_are_assembled(
         PointSprings(np.array([[3, 4], [7, 8]]), np.array([[0.7, 0.3], [0.2, 0.8]]), np.array([3e5, -2e3]),

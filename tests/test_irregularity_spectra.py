@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from cosim.irregularity import COMPONENTS, Irregularity, band_variance, get_spectrum
+from cosim.models.irregularity import COMPONENTS, Irregularity, band_variance, get_spectrum
 
 # Published RMS values (parameters.json, independent of our formulas' coding), mm.
 # Cross-level of the German spectra is published as an angle in mrad (height / 1.5 m).

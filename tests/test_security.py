@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 import zmq
 
-from cosim.dem import protocol as proto
-from cosim.dem.client import DemClient
-from cosim.dem.transport import Client
 from cosim.errors import DemWorkerError
+from cosim.models.dem import protocol as proto
+from cosim.models.dem.client import DemClient
+from cosim.models.dem.transport import Client
 from helpers import liggghts_available
 
 pytestmark = [pytest.mark.liggghts,
@@ -40,9 +40,9 @@ WATCH_S = 8.0  # longer than such a frame takes to arrive when accepted (~5 s me
 PROBE = r'''
 import json, os, sys, zmq
 sys.path.insert(0, sys.argv[4])
-from cosim.dem import protocol as proto
-from cosim.dem.auth import new_secret
-from cosim.dem.transport import Client
+from cosim.models.dem import protocol as proto
+from cosim.models.dem.auth import new_secret
+from cosim.models.dem.transport import Client
 address, marker, pid = sys.argv[1], sys.argv[2], int(sys.argv[3])
 out = {"uid": os.getuid()}
 if address.startswith("ipc://"):

@@ -3,8 +3,8 @@
 import numpy as np
 
 from cosim.config.scene import load_scene
-from cosim.dem_link import dead_load_N, lumped_support_N_m, static_support_N_m
-from cosim.track.participant import TrackParticipant
+from cosim.links.rail_fastener_sleeper import dead_load_N, lumped_support_N_m, static_support_N_m
+from cosim.models.track.participant import TrackParticipant
 
 SMOKE = "configs/smoke.yaml"
 

@@ -2,13 +2,13 @@
 
 import numpy as np
 
-from cosim.integrators import make_integrator
-from cosim.track.beam import BeamSection
-from cosim.track.interp import RailPoints
-from cosim.track.layout import Layout
-from cosim.track.participant import TrackParticipant
-from cosim.track.winkler import WinklerBeam, moving_load_steady_state
+from cosim.models.track.beam import BeamSection
+from cosim.models.track.interp import RailPoints
+from cosim.models.track.layout import Layout
+from cosim.models.track.participant import TrackParticipant
+from cosim.numerics.integrators import make_integrator
 from helpers import scene
+from reference.winkler import WinklerBeam, moving_load_steady_state
 
 EI, M_RAIL, K_F = 2.059e11 * 3.217e-5, 60.64, 1.0e8
 UNDAMPED = ["track.fastener.cz_Ns_m=0", "track.ballast.cz_Ns_m=0", "track.ballast.shear_c_Ns_m=0",

@@ -3,12 +3,12 @@
 import numpy as np
 import scipy.sparse.linalg as spla
 
-from cosim.track.assembly import build_vertical, rail_sections
-from cosim.track.beam import BeamSection, element_matrices
-from cosim.track.interp import RailPoints
-from cosim.track.layout import Layout
-from cosim.track.winkler import WinklerBeam, hetenyi_deflection, hetenyi_moment
+from cosim.models.track.assembly import build_vertical, rail_sections
+from cosim.models.track.beam import BeamSection, element_matrices
+from cosim.models.track.interp import RailPoints
+from cosim.models.track.layout import Layout
 from helpers import scene
+from reference.winkler import WinklerBeam, hetenyi_deflection, hetenyi_moment
 
 EI, M_RAIL = 2.059e11 * 3.217e-5, 60.64
 

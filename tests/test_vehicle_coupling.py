@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from cosim.irregularity import Irregularity
-from cosim.vehicle import VehicleParticipant, load_vehicle_file
+from cosim.models.irregularity import Irregularity
+from cosim.models.vehicle import VehicleParticipant, load_vehicle_file
 
 P = load_vehicle_file("crh380a")
 K_N_M, C_N_S_M, M_KG = 5e7, 5e4, 300.0  # one rail mass on a spring/damper under each wheel

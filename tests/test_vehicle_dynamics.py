@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from cosim.irregularity import Irregularity
-from cosim.vehicle import VehicleParticipant, load_vehicle_file
-from cosim.vehicle import dynamics as dyn
-from cosim.vehicle.model import VehicleModel
+from cosim.models.irregularity import Irregularity
+from cosim.models.vehicle import VehicleParticipant, load_vehicle_file
+from cosim.models.vehicle import dynamics as dyn
+from cosim.models.vehicle.model import VehicleModel
 
 # a worn-wheel conicity brings the linear critical speed into a range that is quick to simulate
 P = load_vehicle_file("crh380a").replace(conicity=0.2)

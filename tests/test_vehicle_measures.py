@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from cosim.vehicle.measures import (
+from cosim.models.vehicle.measures import (
     derailment_coefficient,
     peak_statistics,
     run_measures,

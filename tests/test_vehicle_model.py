@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 from cosim.errors import ConfigError
-from cosim.irregularity import Irregularity
-from cosim.vehicle import VehicleParticipant, dof_labels, load_vehicle_file
-from cosim.vehicle import dynamics as dyn
-from cosim.vehicle.assembly import assemble
-from cosim.vehicle.builder import build_vehicle
-from cosim.vehicle.contact import hertz_compression
-from cosim.vehicle.model import VehicleModel
-from cosim.vehicle.schema import validate_vehicle_section
+from cosim.models.irregularity import Irregularity
+from cosim.models.vehicle import VehicleParticipant, dof_labels, load_vehicle_file
+from cosim.models.vehicle import dynamics as dyn
+from cosim.models.vehicle.assembly import assemble
+from cosim.models.vehicle.builder import build_vehicle
+from cosim.models.vehicle.contact import hertz_compression
+from cosim.models.vehicle.model import VehicleModel
+from cosim.models.vehicle.schema import validate_vehicle_section
 
 P = load_vehicle_file("crh380a")
 G = 9.81

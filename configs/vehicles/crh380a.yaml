@@ -1,4 +1,4 @@
-# CRH380A-type intermediate coach (CRH2/CRH380 family), 38-DOF model of cosim.vehicle.
+# CRH380A-type intermediate coach (CRH2/CRH380 family), 38-DOF model of cosim.models.vehicle.
 # Units are in the key names. Per-element convention: primary values PER AXLE BOX (8 per car),
 # secondary values PER BOGIE SIDE = per air spring (4 per car), anti-yaw dampers PER DAMPER
 # (2 per bogie), anti-roll bar, traction rod and secondary lateral damper PER BOGIE.

@@ -1,4 +1,4 @@
-# CRH3/ICE3 (Velaro)-type trailer-like coach for the 38-DOF model of cosim.vehicle.  LOW CONFIDENCE:
+# CRH3/ICE3 (Velaro)-type trailer-like coach for the 38-DOF model of cosim.models.vehicle.  LOW CONFIDENCE:
 # no complete public 3-D CRH3/Velaro set was found (shared reference vehicle3d.json caveats); the
 # vertical-plane values come from the ICE3/Velaro E (AVE S-103) set and the lateral/longitudinal ones are
 # borrowed from other sets as marked.  Prefer crh380a.yaml when a coherent set matters.

@@ -102,7 +102,7 @@ def _step_count(r):
 
 
 def _vehicle_step(r):
-    from ..sources import vehicle_dt_max_s
+    from ..scene.source import vehicle_dt_max_s
 
     jac = r["coupling"]["contact_jacobian"]
     limit = vehicle_dt_max_s(jac)
@@ -125,7 +125,7 @@ def _vehicle(r):
     v = r.get("vehicle")
     if not v:
         return []
-    from ..vehicle.schema import validate_vehicle_section
+    from ..models.vehicle.schema import validate_vehicle_section
 
     lo, hi = _rail_extent(r)
     out = validate_vehicle_section(v, track_length_m=hi - lo, check_keys=False)
@@ -140,7 +140,7 @@ def _vehicle(r):
 
 
 def _vehicle_axle_span(v):
-    from ..vehicle.params import load_vehicle_file
+    from ..models.vehicle.params import load_vehicle_file
 
     try:
         p = load_vehicle_file(str(v["parameters_file"]),
@@ -151,6 +151,6 @@ def _vehicle_axle_span(v):
 
 
 def _fdm(r):
-    from ..fdm_scene import fdm_problems
+    from ..links.fdm_anchors import fdm_problems
 
     return fdm_problems(r) if r.get("fdm") else []

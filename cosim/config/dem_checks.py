@@ -1,6 +1,6 @@
 """Scene checks of the ``dem`` section: the bed, the worker address and the size of the bed.
 
-The bed parameters' own validation (:meth:`cosim.dem.params.BedParams.validate`)
+The bed parameters' own validation (:meth:`cosim.models.dem.params.BedParams.validate`)
 names its fields (``dem.bed.depth_m``, ``dem.material.poisson``); here they are
 renamed to the scene keys that set them and given the numbers behind them.
 """
@@ -55,7 +55,7 @@ def estimated_spheres(bed) -> float:
 
 
 def _bed(d: dict, seed: int) -> list[Problem]:
-    from ..dem.schema import bed_params
+    from ..models.dem.schema import bed_params
 
     bed = bed_params(d, seed)
     try:
@@ -85,8 +85,8 @@ def _scene_problem(p: Problem, d: dict, bed) -> Problem:
 def _fdm_on_dem(r, i):
     """An FDM sleeper on the DEM bed: the bed's (rigid) sleeper mesh must have the FDM sleeper's size, and
     the block coupling needs the track's rigid DEM sleeper."""
-    from ..dem.params import BedParams
-    from ..dem.schema import bed_params
+    from ..models.dem.params import BedParams
+    from ..models.dem.schema import bed_params
 
     out = []
     d, s = r.get("dem") or {}, (r.get("fdm") or {}).get("sleeper") or {}

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..dem.schema import DEM_SECTION
-from ..fdm_scene import FDM_SECTION
-from ..vehicle.schema import VEHICLE_SECTION
+from ..links.fdm_anchors import FDM_SECTION
+from ..models.dem.schema import DEM_SECTION
+from ..models.vehicle.schema import VEHICLE_SECTION
 from .schema import Key, ListOf, Section
 
 F = float

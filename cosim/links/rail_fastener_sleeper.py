@@ -1,0 +1,148 @@
+"""The rail-fastener-sleeper coupling module (paper §2.2): the track's DEM sleeper on the LIGGGHTS bed.
+
+The master integrates the sleeper (the track's rigid sleeper, or an FDM
+sleeper through :mod:`cosim.links.fdm_sleeper_bottom`); its displacement, rotation,
+velocity and spin go to the DEM mesh; the ballast reaction (its change from the seated
+state, mean over the step) comes back as an external force on the sleeper.
+Microscopic measures the worker computes at ``dem.micro_every_steps`` are
+recorded under ``micro/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..core.coupling import Exchange
+from .particle_block import BlockLink, artificial_boundary
+
+G_M_S2 = 9.81
+
+TO_DEM = [(f"dem_sleeper_{q}", f"sleeper_{q}") for q in ("velocity_m_s", "omega_rad_s", "displacement_m",
+                                                          "rotation_rad")]
+FROM_DEM = [("reaction_change_N", "dem_reaction_N"), ("reaction_torque_change_Nm", "dem_reaction_torque_Nm")]
+
+#: micro measure -> units (recorded per micro step; other keys are skipped)
+MICRO_UNITS = {"speed_mean_m_s": "m/s", "speed_max_m_s": "m/s", "speed_max_over_mean": "-",
+               "sliding_fraction": "-", "strong_contact_fraction": "-", "sleeper_load_share_strong": "-",
+               "coordination_number": "-", "settlement_m": "m", "n_contacts": "-", "mesh_force_N": "N",
+               "sleeper_contact_force_N": "N", "sliding_hist": "-", "t_s": "s"}
+
+
+def make_dem(scene, run_dir: str | Path):
+    """DEM participants ([proxy, block link]), their exchanges and the iterated ones; ``([], [], [])`` if no
+    zone needs DEM."""
+    if "dem" not in scene.zone_of_sleeper("ballast"):
+        return [], [], []
+    from ..models.dem.proxy import DemParticipant
+    from ..models.dem.schema import proxy_params
+    from ..models.dem.scripts import section_area_m2
+
+    params = proxy_params(scene.resolved["dem"], scene.cfg.seed, run_dir, scene.cfg.track.sleeper_spacing_m)
+    dem = DemParticipant("dem", params)
+    sleeper = kinematics_source(scene)
+    ex = [Exchange(sleeper, a, "dem", b) for a, b in TO_DEM]
+    back = [Exchange("dem", a, sleeper, b) for a, b in FROM_DEM]
+    parts = [dem]
+    if scene.cfg.dem.block_coupling:
+        bal = scene.cfg.track.ballast
+        d, bed = scene.cfg.dem, params.bed
+        area = section_area_m2(bed, 0.0, bed.height_m) / params.n_groups
+        kn, cn = artificial_boundary(d.boundary_shear_modulus_Pa, 0.3, d.boundary_density_kg_m3, area, bed.length_m)
+        parts.append(BlockLink(params.n_groups, bal.shear_k_N_m, bal.shear_c_Ns_m, 2 * bed.max_radius_m,
+                               d.beta_3s, normal_k_N_m=kn, normal_c_Ns_m=cn, beta_3p=d.beta_3p))
+        ex += [Exchange("dem", "group_centroid_m", "blocks", "group_centroid_m"),
+               Exchange("dem", "group_velocity_m_s", "blocks", "group_velocity_m_s"),
+               Exchange("track", "dem_neighbour_block_z_m", "blocks", "block_z_m"),
+               Exchange("track", "dem_neighbour_block_vz_m_s", "blocks", "block_vz_m_s"),
+               Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
+               Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
+    return parts, ex + back, back
+
+
+def static_support_N_m(track_cfg) -> float:
+    """Both rail seats' ballast and subgrade springs in series (without Zhai's shear coupling)."""
+    kb, kf = track_cfg.ballast.kz_N_m, track_cfg.subgrade.kz_N_m
+    return 2.0 / (1.0 / kb + 1.0 / kf)
+
+
+def lumped_support_N_m(scene, sleeper: int) -> float:
+    """Secant support stiffness of sleeper ``sleeper`` in the all-lumped twin of the scene's track.
+
+    Static solve with a wheel load over the sleeper on each rail: the force through its ballast springs over
+    its displacement. It includes the shear coupling of Zhai's blocks to their neighbours, which stiffens a
+    sleeper's support (by ~13 % on the default track against :func:`static_support_N_m`).
+    """
+    from ..models.track.participant import TrackParticipant
+
+    cfg = scene.cfg
+    t = TrackParticipant(cfg.track, ["lumped"] * scene.n_sleepers, [0, 1], cfg.dt_s, cfg.integrator)
+    x = (sleeper + 0.5) * cfg.track.sleeper_spacing_m
+    t.set_inputs({"contact_x_m": [x, x], "contact_force_N": [[0, 0, -1.0e4], [0, 0, -1.0e4]]})
+    t.initialize(0.0)
+    u, sub = t.integrators["vertical"].u, t.vertical
+    zs, zb = u[sub.sleeper_dofs["z"][sleeper]], u[sub.block_dofs[:, sleeper]]
+    return float((cfg.track.ballast.kz_N_m * (zs - zb)).sum() / zs)
+
+
+def dead_load_N(track_cfg) -> float:
+    """Weight the DEM sleeper brings to its bed: its own and both rails' over one sleeper bay."""
+    return (track_cfg.sleeper.mass_kg + 2 * track_cfg.rail.mass_kg_m * track_cfg.sleeper_spacing_m) * G_M_S2
+
+
+def kinematics_source(scene) -> str:
+    """Participant that owns the DEM sleeper: ``"track"`` (rigid sleeper) or ``"fdm"`` (FDM sleeper)."""
+    kinds = [s for s, b in zip(scene.zone_of_sleeper("sleeper"), scene.zone_of_sleeper("ballast"), strict=True)
+             if b == "dem"]
+    return "fdm" if "fdm" in kinds else "track"
+
+
+class MicroRecorder:
+    """Appends the DEM's microscopic measures to the results as they are computed."""
+
+    def __init__(self, dem, rec):
+        self.dem, self.rec, self.done = dem, rec, 0
+
+    def update(self) -> None:
+        """Record micro entries that appeared since the last call."""
+        for entry in self.dem.micro_history[self.done:]:
+            row = {f"micro/{k}": np.asarray(v, dtype=float) for k, v in entry.items() if k in MICRO_UNITS}
+            for name, v in row.items():
+                if not self.rec.has(name):
+                    self.rec.channel(name, v.shape, MICRO_UNITS[name.split("/", 1)[1]])
+            self.rec.record(row, count=False)
+            if "positions_m" in entry:
+                i = self.done
+                self.rec.write(f"micro/snapshots/{i:05d}/positions_m", entry["positions_m"], "m")
+                self.rec.write(f"micro/snapshots/{i:05d}/velocities_m_s", entry["velocities_m_s"], "m/s")
+            self.done += 1
+        if self.done and "micro/sliding_bins" not in self.rec.file:
+            self.rec.write("micro/sliding_bins", self.dem.micro_history[0]["sliding_bins"], "-",
+                           "bin edges of |ft|/(mu |fn|) for micro/sliding_hist")
+
+
+#: prepared-bed facts recorded as attributes of ``dem/bed`` (units in the names)
+BED_FACTS = ("natoms", "mass_kg", "porosity", "coordination_number", "youngs_modulus_Pa", "youngs_modulus_softened",
+             "dt_s", "seat_z_m", "bed_top_z_m", "prepare_wall_s", "cached")
+
+
+def record_bed(dem, rec) -> str:
+    """Write the prepared bed's facts and the seating to ``dem/bed``; return a one-line report."""
+    meta = dem.bed_meta
+    attrs = {k: meta[k] for k in BED_FACTS if meta.get(k) is not None}
+    attrs.update({f"seat_{k}": v for k, v in dem.seat_info.items() if v is not None})
+    if "seat_profile" in meta and "dem/bed/seat_profile_top_z_m" not in rec.file:
+        prof = meta["seat_profile"]
+        rec.write("dem/bed/seat_profile_y_m", np.asarray(prof["y_m"]), "m", "bin centres across the track")
+        rec.write("dem/bed/seat_profile_top_z_m", np.asarray(prof["top_z_m"], float), "m",
+                  "highest particle top under the sleeper per bin, before seating (the tamped seat)")
+    rec.set_attrs("dem/bed", attrs)
+    seat = dem.seat_info
+    nan = float("nan")
+    line = (f"DEM bed: {meta.get('natoms')} particles, {meta.get('mass_kg', 0):.0f} kg, porosity "
+            f"{meta.get('porosity', nan):.3f}, coordination {meta.get('coordination_number', nan):.2f}, "
+            f"E {meta.get('youngs_modulus_Pa', nan):.3g} Pa")
+    if seat.get("target_N") is not None:
+        line += f"; seated at {seat['tare_N'] / 1e3:.2f} kN (static load {seat['target_N'] / 1e3:.2f} kN)"
+    return line

@@ -1,0 +1,274 @@
+"""The coupled LIGGGHTS session inside the worker: kinematic sleeper, group forces, checkpoints."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import groups as grp
+from . import micro
+from .bed import cache_paths
+from .bedsteps import reload
+from .params import BedParams
+from .scripts import render, wall_lines
+from .stl import write_box
+
+WALL_ID_COL = 9  # 1-based column of the particle ID in "wall/gran/local pos id force"
+#: a bed unloaded from its consolidation load is this much stiffer than on first loading (servo gain)
+UNLOADED_STIFFNESS_FACTOR = 2.0
+#: seating: at most this many servo passes, until the force at rest is within the tolerance of the load
+SEAT_ITERATIONS, SEAT_TOLERANCE = 8, 0.04
+
+
+class CouplingSession:
+    """Sleeper mesh driven by velocity commands over a prepared (cached) bed.
+
+    Parameters
+    ----------
+    lmp : Lammps
+        The worker's LIGGGHTS instance.
+    bed : BedParams
+        Bed parameters (the restart is looked up in ``cache_dir`` by their hash).
+    meta : dict
+        Bed metadata returned by :func:`~cosim.models.dem.bed.prepare_bed`.
+    n_groups, boundary_layer_m
+        Equal-mass groups and the boundary-particle layer thickness.
+    """
+
+    def __init__(self, lmp, bed: BedParams, meta: dict, cache_dir: Path, workdir: Path,
+                 n_groups: int, boundary_layer_m: float):
+        self.lmp, self.bed, self.meta = lmp, bed, meta
+        self.workdir = Path(workdir)
+        self.center0 = np.array(meta["sleeper_center_m"])
+        self.seated_center = self.center0.copy()
+        self.n_groups, self.layer_m = int(n_groups), float(boundary_layer_m)
+        self.n_sub = 0
+        self.run_wall_s = 0.0
+        self.time_s = 0.0
+        self.pre = True
+        restart, _ = cache_paths(bed, Path(cache_dir))
+        self._load(restart)
+        x, m = lmp.all_atoms("x", 3), lmp.all_atoms("rmass", 1)
+        self.edges = grp.equal_mass_edges(x[:, 1].copy(), m.copy(), self.n_groups)
+        self.wall_mesh_id = None
+
+    # ---------------------------------------------------------------- setup
+    def _load(self, restart: Path) -> None:
+        lmp, bed = self.lmp, self.bed
+        reload(lmp, bed, self.workdir, restart)
+        size = (bed.sleeper_width_m, bed.sleeper_length_m, bed.sleeper_height_m)
+        stl = write_box(self.workdir / "sleeper.stl", self.center0, size)
+        c = self.center0
+        lmp.commands(render("coupling", sleeper_stl=stl, cx_m=c[0], cy_m=c[1], cz_m=c[2]))
+        lmp.commands(wall_lines(bed, ("S",)))
+        lmp.commands(render("computes", wall_id_col=WALL_ID_COL))
+        if self.n_sub:
+            self._define_average(self.n_sub)
+        self.pre = True
+        self.t_acc = np.zeros(3)  # translation of the MV mover since its creation
+
+    def _define_average(self, n: int) -> None:
+        cols = " ".join([f"f_S[{i}]" for i in range(1, 7)] + [f"f_base[{i}]" for i in range(1, 4)])
+        self.lmp.command(f"fix avS all ave/time 1 {n} {n} {cols}")
+
+    def _set_substeps(self, n: int) -> None:
+        if n == self.n_sub:
+            return
+        step = self.lmp.extract_global_int("ntimestep")
+        if self.n_sub:
+            if step % n:
+                raise ValueError(f"DEM sub-step count changed from {self.n_sub} to {n} at LIGGGHTS step "
+                                 f"{step}, not a multiple of {n}: keep the exchange step constant")
+            self.lmp.command("unfix avS")
+        elif step % n:
+            raise ValueError(f"LIGGGHTS step {step} is not a multiple of {n} sub-steps")
+        self._define_average(n)
+        self.n_sub, self.pre = n, True
+
+    # ---------------------------------------------------------------- step
+    def reference_point(self) -> np.ndarray:
+        """Current (moved) sleeper reference point."""
+        return self.lmp.extract_fix_vector("S", 9)[6:9]
+
+    def seat(self, force_N: float, consolidation_N: float = 0.0, cycles: int = 0, duration_s: float = 0.01) -> dict:
+        """Seat the sleeper under the scene's static load ``force_N``, after ``cycles`` consolidation cycles.
+
+        Each cycle servos the sleeper (vertically) to ``consolidation_N`` and back to ``force_N`` (the
+        consolidation a new track gets from its first trains and the dynamic stabiliser: the seat's few
+        highest stones are pushed into place, and the bed reloads elastically up to that load). A
+        kinetic-energy quench and a hold at ``force_N`` follow; then the clock restarts. The track's
+        static equilibrium sets ``force_N`` (weight and static fastener loads); the prepared bed was seated
+        at ``seating_force_N``. Returns the seated centre and the force reached.
+        """
+        from .bedsteps import bed_stiffness_N_m, drive, quench
+
+        lmp = self.lmp
+        dt = lmp.extract_global_float("dt")
+        k = bed_stiffness_N_m(self.bed.material.youngs_modulus_Pa)
+        for _ in range(int(cycles) if consolidation_N > force_N else 0):
+            drive(lmp, "S", "cmd_vz", float(consolidation_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
+            drive(lmp, "S", "cmd_vz", float(force_N), duration_s / 2, dt, 4 * duration_s, stiffness_N_m=k)
+        quench(lmp, dt, None)
+        force, passes = 0.0, []
+        for _ in range(SEAT_ITERATIONS):  # the unloaded bed creeps: servo on until it rests at the load
+            drive(lmp, "S", "cmd_vz", float(force_N), duration_s, dt, duration_s,
+                  stiffness_N_m=UNLOADED_STIFFNESS_FACTOR * k)
+            force = self._rest_force(dt)
+            passes.append(force)
+            if abs(force - force_N) < SEAT_TOLERANCE * max(abs(force_N), 1.0):
+                break
+        lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
+        c = self.reference_point()
+        self.t_acc = c - self.center0
+        self.seated_center = c.copy()
+        self.pre = True
+        return {"sleeper_center_m": c.tolist(), "seat_force_N": force, "seat_passes_N": passes}
+
+    def _rest_force(self, dt: float, window_s: float = 0.002) -> float:
+        """Mean vertical ballast force on the sleeper held still over ``window_s`` (read every 5 steps)."""
+        n = max(1, round(window_s / dt / 5))
+        total = 0.0
+        for _ in range(n):
+            self.lmp.command("run 5 pre no post no")
+            total += self.lmp.extract_fix_vector("S", 3)[2]
+        return total / n
+
+    def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
+             dt_s: float | None = None) -> dict:
+        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin and the group forces."""
+        lmp = self.lmp
+        if dt_s is not None and dt_s != lmp.extract_global_float("dt"):
+            if dt_s > self.bed.dt_limit_s() * (1 + 1e-12):
+                raise ValueError(f"DEM step {dt_s:.4g} s above the limit {self.bed.dt_limit_s():.4g} s")
+            lmp.command(f"timestep {dt_s:.17g}")
+            self.pre = True
+        self._set_substeps(n)
+        # The movers superpose displacements computed independently: rotate/variable turns the
+        # set-up configuration about o0 = seated centre, without the translation of MV. The
+        # centroid of that rotation-only configuration is c - t_acc; adding w x (o0 - (c - t_acc))
+        # to the translation makes the sleeper turn about its current centroid.
+        velocity = np.asarray(velocity, float)
+        c_rot = self.reference_point() - self.t_acc
+        v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=True):
+            lmp.command(f"variable cmd_{name} equal {val:.17g}")
+        x = lmp.all_atoms("x", 3)
+        g = grp.assign(x[:, 1], self.edges)
+        bmask = grp.boundary_mask(x, 0.0, self.bed.length_m, self.layer_m)
+        lmp.set_fix_atom_array("fext", grp.per_atom_forces(g, bmask, np.asarray(group_force, float)))
+        t0 = time.perf_counter()
+        lmp.command(f"run {n} pre {'yes' if self.pre else 'no'} post no")
+        self.run_wall_s = time.perf_counter() - t0
+        self.pre = False
+        self.t_acc = self.t_acc + v_cmd * n * lmp.extract_global_float("dt")
+        self.time_s += n * lmp.extract_global_float("dt")
+        mean = lmp.extract_fix_vector("avS", 9)
+        return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6], "base_force_N": mean[6:9],
+                "sleeper_position_m": self.reference_point(), **self.group_outputs()}
+
+    def group_outputs(self) -> dict[str, np.ndarray]:
+        """Group centroid/velocity/acceleration with the current (regrouped) membership."""
+        lmp = self.lmp
+        x, v, f = lmp.all_atoms("x", 3), lmp.all_atoms("v", 3), lmp.all_atoms("f", 3)
+        m = lmp.all_atoms("rmass", 1)
+        g = grp.assign(x[:, 1], self.edges)
+        xu = x.copy()
+        if self.bed.lengthwise == "periodic":
+            xu[:, 0] = grp.unwrapped_x(x, lmp.all_atoms("image", 1, np.int32), self.bed.length_m)
+        out = grp.group_stats(g, self.n_groups, m, xu, v, f)
+        out["group_count"] = np.bincount(g, minlength=self.n_groups).astype(float)
+        return out
+
+    # ------------------------------------------------------------ checkpoints
+    def save(self, path: Path) -> None:
+        """Write a restart (positions, velocities, contact history, moved mesh).
+
+        Right after a set-up or restore (no run since), the mesh contact-history fixes are not set up yet and
+        ``write_restart`` segfaulted in ``FixContactHistoryMesh::sort_contacts`` (CI, a save straight after a
+        restore): a ``run 0`` sets them up first (no step is taken; the next run still re-does the set-up).
+        """
+        if self.pre:
+            self.lmp.command("run 0 pre yes post no")
+        self.lmp.command(f"write_restart {path}")
+
+    def restore(self, path: Path, time_s: float) -> None:
+        """Read a restart written by :meth:`save` and re-issue the set-up."""
+        self._load(Path(path))
+        self.time_s = time_s
+
+    # ------------------------------------------------------------ micro
+    def contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pair contact rows and the sleeper's wall-contact rows.
+
+        Decomposed: each rank holds only its own rows, so they are written by LIGGGHTS (``write_dump
+        local``, gathered by rank 0) and read back; only rank 0's rows are complete, the other ranks
+        get empty arrays (their replies are not sent).
+        """
+        lmp = self.lmp
+        if lmp.nprocs > 1:
+            pairs, walls = self._dumped_contacts()
+        else:
+            pairs = _local_rows(lmp, "pgl", "npg", "apg", 9)
+            walls = _local_rows(lmp, "wgl", "nwg", "awg", 12)
+        if len(walls):
+            walls = walls[walls[:, 6] == walls[:, 6].max()]  # the last mesh of the wall fix: S
+        return pairs, walls
+
+    def _dumped_contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Pair and wall rows of all ranks through ``write_dump local`` files (complete on rank 0)."""
+        files = [(self.workdir / f"contacts_{cid}.txt", cid, ncols) for cid, ncols in (("pgl", 9), ("wgl", 12))]
+        for path, cid, ncols in files:  # both collective writes first, so a read error stays on rank 0
+            _dump_local(self.lmp, cid, ncols, path)
+        if self.lmp.rank != 0:
+            return np.zeros((0, 9)), np.zeros((0, 12))
+        return read_local_dump(files[0][0], 9), read_local_dump(files[1][0], 12)
+
+    def micro(self, snapshot: bool) -> tuple[dict, dict]:
+        """Microscopic measures (scalars) and arrays (histogram, optional snapshot).
+
+        Needs a completed step since the last set-up (the local computes segfault before).
+        Evaluating the contact computes touches the force array, so the next run re-does
+        the set-up (``pre yes``), which recomputes the forces from the state.
+        """
+        if self.pre:
+            raise ValueError("micro needs at least one DEM step after set-up or restore")
+        lmp = self.lmp
+        x, v = lmp.gather_atoms("x", 3), lmp.gather_atoms("v", 3)  # by atom ID, any rank count
+        pairs, walls = self.contacts()
+        self.last_contacts = (x, pairs)  # for the contact-network VTK (worker, on request)
+        self.pre = True
+        sl = micro.sliding(pairs, self.bed.material.friction)
+        res = {**micro.speed_stats(v), **micro.force_chains(pairs, walls),
+               "sliding_fraction": sl["sliding_fraction"], "n_contacts": len(pairs),
+               "coordination_number": micro.coordination(len(pairs), len(x)),
+               "settlement_m": float(self.seated_center[2] - self.reference_point()[2]),
+               "mesh_force_N": lmp.extract_fix_vector("S", 3).tolist(),
+               "sleeper_contact_force_N": (-walls[:, 9:12].sum(axis=0)).tolist() if len(walls) else [0, 0, 0]}
+        arrays = {"sliding_hist": sl["sliding_hist"], "sliding_bins": sl["sliding_bins"]}
+        if snapshot:
+            arrays.update(positions_m=x, velocities_m_s=v, sleeper_contacts=walls)
+        return res, arrays
+
+
+def _local_rows(lmp, cid: str, nsum: str, nave: str, ncols: int) -> np.ndarray:
+    """Rows of a local compute; count = sum(id) / ave(id) of its first ID column."""
+    s, a = lmp.extract_compute_scalar(nsum), lmp.extract_compute_scalar(nave)
+    n = int(round(s / a)) if a > 0 else 0
+    return lmp.extract_compute_local_array(cid, n, ncols)
+
+
+def _dump_local(lmp, cid: str, ncols: int, path: Path) -> None:
+    """All ranks' rows of a local compute into ``path`` (``write_dump local``, collective, written by rank 0)."""
+    cols = " ".join(f"c_{cid}[{i}]" for i in range(1, ncols + 1))
+    fmt = " ".join(["%.17g"] * ncols)
+    lmp.command(f'write_dump all local {path} {cols} modify format "{fmt}"')
+
+
+def read_local_dump(path: Path, ncols: int) -> np.ndarray:
+    """Rows of a LAMMPS ``dump local`` file (one snapshot: 9 header lines, then the entries)."""
+    lines = Path(path).read_text().split("\n", 9)
+    n = int(lines[3])
+    body = lines[9] if len(lines) > 9 else ""
+    return np.array(body.split(), dtype=float).reshape(n, ncols)

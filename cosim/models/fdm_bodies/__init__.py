@@ -1,0 +1,1 @@
+"""FDM sleepers and subgrade blocks (the standalone :mod:`fdm` package) as participants."""

@@ -1,0 +1,316 @@
+"""The track as a coupling participant.
+
+Inputs (set before each :meth:`advance`, valid at the END of the step):
+
+``contact_x_m`` (n,)
+    Positions of the wheel-rail contacts / moving loads, m.
+``contact_force_N`` (n, 3)
+    Force exerted ON the rail at each contact (x, y, z; z up: a wheel load is
+    negative), N. Contact ``i`` acts on rail ``contact_rails[i]``.
+``dem_reaction_N``, ``dem_reaction_torque_Nm`` (n_dem, 3)
+    Ballast reaction on each DEM-supported sleeper (force, N; torque about
+    the sleeper centre, N m).
+``contact_stiffness_N_m``, ``contact_reference_z_m`` (n,)
+    Optional interface Jacobian of the vertical contact force (default 0:
+    the force is a given load): the vertical force on the rail at the end of
+    the step is ``f_z - k (w - w_ref)``, with ``w`` the rail's end-of-step
+    deflection at the contact. The spring ``k`` is integrated implicitly
+    with the rails (rank-n update of the factorised matrix), so a stiff
+    contact (Hertz) does not lag behind the rail by one step.
+``contact_lateral_stiffness_N_m``, ``contact_lateral_damping_Ns_m``,
+``contact_reference_y_m``, ``contact_reference_vy_m_s`` (n,)
+    The same for the lateral force at the rail head (default 0): ``f_y -
+    k_y (y - y_ref) - c_y (y' - y'_ref)``, a spring-damper integrated
+    implicitly in the lateral subsystem.
+
+Outputs: ``contact_force_applied_N`` (n, 3), the force actually applied at
+the end of the step (with the interface spring at the solved deflection);
+rail vertical/lateral displacement and velocity at the contacts
+(``rail_z_m``, ``rail_vz_m_s``, ``rail_y_m``, ``rail_vy_m_s``; lateral at the
+rail head) and the DEM sleepers' kinematics ``dem_sleeper_displacement_m``,
+``dem_sleeper_velocity_m_s``, ``dem_sleeper_omega_rad_s`` (n_dem, 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ...core.participant import Participant
+from ...numerics.integrators import PointSprings, make_integrator
+from .assembly import Anchors, build_lateral, build_vertical
+from .interp import RailPoints
+from .layout import Layout
+
+#: optional inputs: the interface Jacobian of the lateral contact force (spring-damper at the rail head)
+LATERAL_JACOBIAN = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
+                    "contact_reference_vy_m_s")
+
+
+class TrackParticipant(Participant):
+    """Rails on discrete fasteners over sleepers, ballast and subgrade.
+
+    Parameters
+    ----------
+    track : frozen config
+        The scene's ``track`` section.
+    ballast_kind : list of str
+        Per-sleeper ballast model (``lumped`` or ``dem``).
+    contact_rails : array_like of int
+        Rail (0 left, 1 right) of each contact input.
+    dt_s : float
+        Master step.
+    integrator : frozen config
+        The scene's ``integrator`` section.
+    lateral : bool
+        Build the lateral–torsional subsystem (only if something loads it).
+    """
+
+    input_names = ("contact_x_m", "contact_force_N", "contact_stiffness_N_m", "contact_reference_z_m",
+                   *LATERAL_JACOBIAN,
+                   "dem_reaction_N", "dem_reaction_torque_Nm",
+                   "dem_block_force_N", "anchor_z_m", "anchor_vz_m_s")
+    output_names = ("contact_force_applied_N", "rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s",
+                    "dem_sleeper_displacement_m", "dem_sleeper_velocity_m_s", "dem_sleeper_rotation_rad",
+                    "dem_sleeper_omega_rad_s",
+                    "dem_neighbour_block_z_m", "dem_neighbour_block_vz_m_s", "anchor_force_N", "anchor_u_m",
+                    "anchor_v_m_s")
+
+    def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track",
+                 sleeper_kind=None, subgrade_kind=None, interface=(0.0, 0.0)):
+        super().__init__(name)
+        self.layout = Layout(len(ballast_kind), track.sleeper_spacing_m, track.elements_per_bay)
+        self.track_cfg = track
+        self.contact_rails = np.asarray(contact_rails, dtype=int)
+        rigid = np.array([k == "rigid" for k in (sleeper_kind or ["rigid"] * len(ballast_kind))])
+        # DEM-supported RIGID sleepers (an FDM sleeper on DEM is driven by the FDM zone, cosim.links.fdm_sleeper_bottom)
+        self.dem_sleepers = np.flatnonzero((np.array(ballast_kind) == "dem") & rigid)
+        self.vertical = build_vertical(self.layout, track, list(ballast_kind), sleeper_kind, subgrade_kind,
+                                       interface)
+        self.lateral = build_lateral(self.layout, track, list(ballast_kind), sleeper_kind) if lateral else None
+        self.anchors = Anchors.concat([self.vertical.anchors, self.lateral.anchors if lateral else None])
+        self._n_vertical_anchors = len(self.vertical.anchors)
+        opts = {"theta": integrator.theta} if integrator.method == "wilson" else {}
+        self.integrators = {}
+        for sub in self.subsystems:
+            M = sub.M_lumped if integrator.method == "zhai" else sub.M
+            self.integrators[sub.name] = make_integrator(integrator.method, M, sub.C, sub.K, dt_s, **opts)
+        self.hr_m = track.rail.shear_centre_below_top_m
+        n = len(self.contact_rails)
+        self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
+                        "contact_stiffness_N_m": np.zeros(n), "contact_reference_z_m": np.zeros(n),
+                        **{k: np.zeros(n) for k in LATERAL_JACOBIAN},
+                        "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
+                        "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
+                        "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2)),
+                        "anchor_z_m": np.zeros(len(self.anchors)), "anchor_vz_m_s": np.zeros(len(self.anchors))}
+        self._points = None
+        self._springs = {}
+        self._outputs = None  # outputs of the current state and inputs (several partners read them per step)
+        self.neighbour_blocks = self._neighbour_blocks()
+        #: equivalent static support of the DEM sleepers (N/m; 0: they hang on the rails in the static solve)
+        self.dem_static_k_N_m = 0.0
+        self.dem_static_force_N = np.zeros(len(self.dem_sleepers))
+
+    def _anchor_slice(self, sub) -> slice:
+        """Rows of the combined anchor arrays that belong to subsystem ``sub``."""
+        n = self._n_vertical_anchors
+        return slice(0, n) if sub.name == "vertical" else slice(n, None)
+
+    def _neighbour_blocks(self) -> np.ndarray:
+        """Ballast-block DOFs next to each DEM sleeper, (n_dem, 2 sides, 2 [previous, next]); -1 if none."""
+        blocks = self.vertical.block_dofs
+        out = np.full((len(self.dem_sleepers), 2, 2), -1)
+        for i, j in enumerate(self.dem_sleepers):
+            for k, nb in enumerate((j - 1, j + 1)):
+                if 0 <= nb < self.layout.n_sleepers:
+                    out[i, :, k] = blocks[:, nb]
+        return out
+
+    @property
+    def subsystems(self):
+        """The assembled subsystems (vertical, and lateral if built)."""
+        return [s for s in (self.vertical, self.lateral) if s is not None]
+
+    @property
+    def critical_dt(self) -> float:
+        return min(i.critical_dt for i in self.integrators.values())
+
+    # ---------------------------------------------------------------- hooks
+    def _set_inputs(self, inputs):
+        self._outputs = None
+        for k, v in inputs.items():
+            self._inputs[k] = np.array(v, dtype=float).reshape(self._inputs[k].shape)
+        if "contact_x_m" in inputs:
+            self._points = None
+            self._springs = {}
+        if "contact_stiffness_N_m" in inputs:
+            self._springs.pop("vertical", None)
+        if inputs.keys() & {"contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m"}:
+            self._springs.pop("lateral", None)
+
+    def points(self, sub) -> RailPoints:
+        """Shape-function weights at the current contact positions (cached until they move)."""
+        if self._points is None:
+            x = self._inputs["contact_x_m"]
+            self._points = {s.name: RailPoints(self.layout, s.rail_dofs, s.phi, x, self.contact_rails)
+                            for s in self.subsystems}
+        return self._points[sub.name]
+
+    def springs(self, sub) -> PointSprings | None:
+        """The contact interface springs (dampers) of subsystem ``sub`` (``None`` if all are zero)."""
+        if sub.name == "vertical":
+            k, c = self._inputs["contact_stiffness_N_m"], None
+        else:
+            k, c = self._inputs["contact_lateral_stiffness_N_m"], self._inputs["contact_lateral_damping_Ns_m"]
+        if not (k.any() or (c is not None and c.any())):
+            return None
+        if sub.name not in self._springs:
+            pts = self.points(sub)
+            if c is None:
+                self._springs[sub.name] = PointSprings(pts.bend_dofs, pts.bend_w, k.copy())
+            else:  # at the rail head: y = bending - hr torsion
+                dofs = np.hstack([pts.bend_dofs, pts.tors_dofs])
+                weights = np.hstack([pts.bend_w, -self.hr_m * pts.tors_w])
+                self._springs[sub.name] = PointSprings(dofs, weights, k.copy(), c.copy())
+        return self._springs[sub.name]
+
+    def _load(self, sub) -> np.ndarray:
+        F = np.zeros(sub.n_dofs)
+        pts = self.points(sub)
+        f = self._inputs["contact_force_N"]
+        react, torque = self._inputs["dem_reaction_N"], self._inputs["dem_reaction_torque_Nm"]
+        if sub.name == "vertical":  # the interface spring's preload: f_z + k w_ref (its -k w part is implicit)
+            k = self._inputs["contact_stiffness_N_m"]
+            pts.add_forces(F, f[:, 2] + k * self._inputs["contact_reference_z_m"])
+            np.add.at(F, sub.sleeper_dofs["z"][self.dem_sleepers], react[:, 2] + self.dem_static_force_N)
+            np.add.at(F, sub.sleeper_dofs["roll"][self.dem_sleepers], torque[:, 0])
+            nb = self.neighbour_blocks
+            np.add.at(F, nb[nb >= 0], self._inputs["dem_block_force_N"][nb >= 0])
+        else:  # lateral force at the rail head, hr above the shear centre, with the spring-damper's preload
+            inp = self._inputs
+            fy = (f[:, 1] + inp["contact_lateral_stiffness_N_m"] * inp["contact_reference_y_m"]
+                  + inp["contact_lateral_damping_Ns_m"] * inp["contact_reference_vy_m_s"])
+            pts.add_forces(F, fy, moment=-self.hr_m * fy)
+            np.add.at(F, sub.sleeper_dofs["y"][self.dem_sleepers], react[:, 1])
+        sl = self._anchor_slice(sub)  # external points pull their springs: b (k w + c w')
+        sub.anchors.load(F, self._inputs["anchor_z_m"][sl], self._inputs["anchor_vz_m_s"][sl])
+        return F
+
+    def _static_support(self, sub):
+        """Stiffness of the DEM sleepers' equivalent static support (vertical subsystem; ``None`` if none)."""
+        if sub.name != "vertical" or not len(self.dem_sleepers) or not self.dem_static_k_N_m:
+            return None
+        n, dofs = sub.n_dofs, sub.sleeper_dofs["z"][self.dem_sleepers]
+        return sp.csr_matrix((np.full(len(dofs), self.dem_static_k_N_m), (dofs, dofs)), shape=(n, n))
+
+    def _initialize(self):
+        """Static equilibrium under the current inputs (no start from rest).
+
+        DEM sleepers stand on an equivalent spring ``dem_static_k_N_m`` in this solve only; the force it
+        carries becomes ``dem_static_force_N``, a constant upward load on them in the dynamic run (the
+        ballast's static reaction, which the DEM's reaction change is measured from). The DEM bed is
+        seated under it (:class:`~cosim.models.dem.proxy.DemParticipant.seat_force_N`).
+        """
+        self._outputs = None
+        self.dem_static_force_N = np.zeros(len(self.dem_sleepers))
+        for sub in self.subsystems:
+            F, springs = self._load(sub), self.springs(sub)
+            K = sub.K if springs is None else sub.K + springs.stiffness(sub.n_dofs)
+            support = self._static_support(sub)
+            if support is not None:
+                K = K + support
+            u0 = np.asarray(spla.spsolve(K.tocsc(), F)).reshape(-1)
+            if support is not None:
+                self.dem_static_force_N = -self.dem_static_k_N_m * u0[sub.sleeper_dofs["z"][self.dem_sleepers]]
+                F = self._load(sub)  # the support's force is now an external load: u0 is in equilibrium
+            # the integrator's load is the total external force (the springs' at u0, at rest, included)
+            self.integrators[sub.name].initialize(u0, np.zeros_like(u0),
+                                                  F if springs is None else F + springs.force(u0, 0 * u0))
+
+    def _advance(self, dt_s):
+        self._outputs = None
+        for sub in self.subsystems:
+            self.integrators[sub.name].step(self._load(sub), self.springs(sub))
+
+    def _get_outputs(self):
+        if self._outputs is None:
+            self._outputs = self._compute_outputs()
+        return dict(self._outputs)
+
+    def _compute_outputs(self):
+        out = {}
+        V = self.integrators["vertical"]
+        pv = self.points(self.vertical)
+        out["rail_z_m"], out["rail_vz_m_s"] = pv.bending(V.u), pv.bending(V.v)
+        applied = self._inputs["contact_force_N"].copy()
+        k, w_ref = self._inputs["contact_stiffness_N_m"], self._inputs["contact_reference_z_m"]
+        applied[:, 2] -= k * (out["rail_z_m"] - w_ref)
+        out["contact_force_applied_N"] = applied
+        if self.lateral is not None:
+            L = self.integrators["lateral"]
+            pl = self.points(self.lateral)
+            out["rail_y_m"] = pl.bending(L.u) - self.hr_m * pl.torsion(L.u)
+            out["rail_vy_m_s"] = pl.bending(L.v) - self.hr_m * pl.torsion(L.v)
+            inp = self._inputs
+            applied[:, 1] -= (inp["contact_lateral_stiffness_N_m"] * (out["rail_y_m"] - inp["contact_reference_y_m"])
+                              + inp["contact_lateral_damping_Ns_m"]
+                              * (out["rail_vy_m_s"] - inp["contact_reference_vy_m_s"]))
+        else:
+            out["rail_y_m"] = out["rail_vy_m_s"] = np.zeros(len(self.contact_rails))
+        out.update(self.dem_sleeper_kinematics())
+        u = [s.anchors.track_side(self.integrators[s.name].u) for s in self.subsystems]
+        v = [s.anchors.track_side(self.integrators[s.name].v) for s in self.subsystems]
+        out["anchor_u_m"], out["anchor_v_m_s"] = np.concatenate(u), np.concatenate(v)
+        a = self.anchors
+        out["anchor_force_N"] = (a.k_N_m * (out["anchor_u_m"] - self._inputs["anchor_z_m"])
+                                 + a.c_Ns_m * (out["anchor_v_m_s"] - self._inputs["anchor_vz_m_s"]))
+        return out
+
+    def dem_sleeper_kinematics(self) -> dict:
+        """Displacement, velocity, rotation and angular velocity of the DEM-supported sleepers, (n_dem, 3)."""
+        n = len(self.dem_sleepers)
+        disp, vel, rot, omega = (np.zeros((n, 3)) for _ in range(4))
+        V = self.integrators["vertical"]
+        dofs = self.vertical.sleeper_dofs
+        zs, roll = dofs["z"][self.dem_sleepers], dofs["roll"][self.dem_sleepers]
+        disp[:, 2], vel[:, 2] = V.u[zs], V.v[zs]
+        rot[:, 0], omega[:, 0] = V.u[roll], V.v[roll]
+        if self.lateral is not None:
+            L = self.integrators["lateral"]
+            disp[:, 1] = L.u[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
+            vel[:, 1] = L.v[self.lateral.sleeper_dofs["y"][self.dem_sleepers]]
+        nb = self.neighbour_blocks
+        zb = np.where(nb >= 0, V.u[np.maximum(nb, 0)], 0.0)
+        vb = np.where(nb >= 0, V.v[np.maximum(nb, 0)], 0.0)
+        return {"dem_sleeper_displacement_m": disp, "dem_sleeper_velocity_m_s": vel,
+                "dem_sleeper_rotation_rad": rot, "dem_sleeper_omega_rad_s": omega,
+                "dem_neighbour_block_z_m": zb, "dem_neighbour_block_vz_m_s": vb}
+
+    def _save_state(self):
+        return ({k: i.get_state() for k, i in self.integrators.items()},
+                {k: v.copy() for k, v in self._inputs.items()})
+
+    def _restore_state(self, state):
+        ints, inputs = state
+        for k, s in ints.items():
+            self.integrators[k].set_state(s)
+        self._inputs = {k: v.copy() for k, v in inputs.items()}
+        self._points = None
+        self._springs = {}
+        self._outputs = None
+
+    def cache_state(self):
+        return {k: i.cache_state() for k, i in self.integrators.items()}
+
+    def restore_cache(self, state) -> None:
+        for k, s in (state or {}).items():
+            self.integrators[k].set_cache_state(s)
+
+    def _state_arrays(self):
+        return tuple(a for i in self.integrators.values() for a in (i.u, i.v))
+
+    def energy_J(self) -> float:
+        """Kinetic plus strain energy of the track, J."""
+        return sum(i.energy() for i in self.integrators.values())

@@ -1,0 +1,217 @@
+"""The 38-DOF coach as a coupling participant.
+
+Wheels are ordered wheelset-major, wheelset 0 leading, left (0) then right (1):
+``wheel = 2 j + side``.
+
+Inputs (each shape (8,)): ``rail_z_m``, ``rail_vz_m_s``, ``rail_y_m``,
+``rail_vy_m_s`` = rail displacement / velocity (z up, y to the left) at each
+contact point.  ``rail_vz_m_s`` is accepted for completeness but unused (the
+Hertz spring is undamped).
+
+Outputs: ``contact_x_m`` (8,) contact positions along the track;
+``contact_force_N`` (8, 3) force exerted by each wheel ON its rail (global
+axes; z negative under load); ``wheel_load_N`` (8,) vertical force of the rail
+on the wheel (>= 0 in normal contact); ``lateral_force_N`` (8,) lateral force
+of the wheel on the rail (+y to the left); ``creep_force_N`` (8, 2)
+longitudinal and lateral (contact-plane) creep force on the wheel;
+``carbody_acc_m_s2`` (3, 2) vertical and lateral car-body acceleration at the
+centre, above bogie 0 and above bogie 1; ``wheelset_y_m`` (4,) wheelset
+lateral displacement; ``contact_stiffness_N_m`` (8,) the tangent
+``d wheel_load / d rail_z`` of the Hertz springs and ``contact_reference_z_m``
+(8,) the rail deflection the outputs were computed with: together the
+interface Jacobian of ``contact_force_N``, which a track can integrate
+implicitly (the wheels' end-of-step positions do not depend on the
+end-of-step force in Zhai's explicit method). Likewise for the lateral force:
+``contact_lateral_stiffness_N_m`` and ``contact_lateral_damping_Ns_m`` (8,),
+``-d f_y / d rail_y`` and ``-d f_y / d rail_vy`` of the force ON the rail
+(:meth:`VehicleModel.lateral_tangent`), about ``contact_reference_y_m`` and
+``contact_reference_vy_m_s`` (8,); computed on first access only (four
+extra contact evaluations), so a coupling that does not read them pays nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from cosim.core.participant import Participant
+
+from . import dynamics as dyn
+from .model import VehicleModel
+
+LATERAL_TANGENT = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m")
+INPUTS = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
+OUTPUTS = ("contact_x_m", "contact_force_N", "wheel_load_N", "lateral_force_N", "creep_force_N",
+           "carbody_acc_m_s2", "wheelset_y_m", "contact_stiffness_N_m", "contact_reference_z_m",
+           "contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
+           "contact_reference_vy_m_s")
+
+
+class _Outputs(dict):
+    """Output dict whose lateral-tangent entries are computed when first read (``tangent()`` -> (k, c))."""
+
+    def __init__(self, values: dict, tangent):
+        super().__init__(values)
+        self._tangent = tangent
+
+    def __missing__(self, key):
+        if key not in LATERAL_TANGENT:
+            raise KeyError(key)
+        self.update(zip(LATERAL_TANGENT, (t.copy() for t in self._tangent()), strict=True))
+        return self[key]
+
+
+class VehicleParticipant(Participant):
+    """Vehicle participant integrating its own DOFs with Zhai's explicit method.
+
+    Parameters
+    ----------
+    params : VehicleParams
+    speed_kmh : float
+        Constant speed (> 0), km/h.
+    irregularity : Irregularity or None
+        Track irregularity (``None``: perfect track).
+    x_lead0_m : float
+        Position of the leading wheelset at t0, m.
+    geometry : optional
+        Contact geometry object (default: conical from the parameters).
+    saturation : bool
+        Shen-Hedrick-Elkins saturation (default on).
+    subcycle : bool
+        If True (default) ``advance(dt)`` splits ``dt`` into sub-steps below the
+        stability limit and :attr:`critical_dt` is ``inf``; if False,
+        :attr:`critical_dt` is that limit (0.5 x the linear limit: margin for the
+        load-dependent creep and contact stiffness).
+    name : str
+    """
+
+    input_names = INPUTS
+    output_names = OUTPUTS
+    n_wheels = 8
+
+    def __init__(self, params, speed_kmh: float, irregularity=None, x_lead0_m: float = 0.0, geometry=None,
+                 saturation: bool = True, subcycle: bool = True, name: str = "vehicle"):
+        super().__init__(name)
+        self.params = params
+        self.model = VehicleModel(params, speed_kmh / 3.6, irregularity, geometry, saturation, x_lead0_m)
+        self.subcycle = subcycle
+        self._rail = {k: np.zeros(8) for k in INPUTS}
+        self.q = self.model.nominal_state()
+        self.v = np.zeros(38)
+        self.a_prev = np.zeros(38)
+        self._cache = None
+        self._h_limit = None
+
+    # --------------------------------------------------------- properties
+    @property
+    def vehicle_length_m(self) -> float:
+        """Length over couplers, m."""
+        return self.params.vehicle_length_m
+
+    @property
+    def stable_substep_dt_s(self) -> float:
+        """0.5 x the linear stability limit of the integrator (computed once at :meth:`initialize`)."""
+        if self._h_limit is None:
+            kt, ct = dyn.linearise(self.model, self.q, self.t_s, self._rail)
+            self._h_limit = 0.5 * dyn.critical_step(self.model.mass, kt, ct)
+        return self._h_limit
+
+    @property
+    def critical_dt(self) -> float:
+        return float("inf") if self.subcycle else self.stable_substep_dt_s
+
+    def static_wheel_loads_N(self) -> np.ndarray:
+        """Design static wheel loads, weight / 8 each (symmetric coach), N, shape (8,)."""
+        return np.full(8, self.params.static_wheel_load_N)
+
+    def contact_x_m(self, t_s: float | None = None) -> np.ndarray:
+        """Contact positions (8,) at time ``t_s`` (default: now), m."""
+        return np.repeat(self.model.contact_x_m(self.t_s if t_s is None else t_s), 2)
+
+    # --------------------------------------------------------------- hooks
+    def _set_inputs(self, inputs: Mapping) -> None:
+        for k, val in inputs.items():
+            arr = np.asarray(val, dtype=float).reshape(8)
+            if not np.array_equal(arr, self._rail[k]):
+                self._rail[k] = arr.copy()
+                self._cache = None
+
+    def _initialize(self) -> None:
+        self.q = dyn.static_equilibrium(self.model, self.t_s, self._rail)
+        self.v = np.zeros(38)
+        self._cache = None
+        self.a_prev = self._evaluate()[0]
+        self._h_limit = None
+        _ = self.stable_substep_dt_s
+
+    def _evaluate(self):
+        if self._cache is None:
+            gen, c = self.model.forces(self.q, self.v, self.t_s, self._rail)
+            self._cache = (gen * self.model.minv, c)
+        return self._cache
+
+    def _advance(self, dt_s: float) -> None:
+        n = max(1, int(np.ceil(dt_s / self.stable_substep_dt_s - 1e-9))) if self.subcycle else 1
+        h = dt_s / n
+        t = self.t_s
+        self.model.set_time_grid(h, t)
+        for k in range(n):
+            if k:
+                gen, _ = self.model.forces(self.q, self.v, t, self._rail)
+                a = gen * self.model.minv
+            else:
+                a = self._evaluate()[0]
+            self.q, self.v = dyn.zhai_step(self.q, self.v, a, self.a_prev, h)
+            self.a_prev = a
+            t += h
+        self._cache = None
+
+    def _get_outputs(self) -> dict:
+        if self._cache is None:
+            # time has already been advanced by the base class when outputs are requested
+            gen, c = self.model.forces(self.q, self.v, self.t_s, self._rail)
+            self._cache = (gen * self.model.minv, c)
+        acc, c = self._cache
+
+        state = (self.q, self.v, self.t_s, dict(self._rail))  # the state now (q, v and rail arrays are replaced,
+        # never modified in place), whenever the tangent is read
+
+        def tangent():  # once per state
+            if "tangent" not in c:
+                c["tangent"] = self.model.lateral_tangent(*state)
+            return c["tangent"]
+
+        on_wheel = np.stack([c["fx"], c["fy"], c["fz"]], axis=-1).reshape(8, 3)
+        xb = self.params.half_bogie_distance_m
+        az = acc[2] - np.array([0.0, xb, -xb]) * acc[4]
+        ay = acc[1] + np.array([0.0, xb, -xb]) * acc[5]
+        return _Outputs({
+            "contact_x_m": self.contact_x_m(),
+            "contact_force_N": -on_wheel,
+            "wheel_load_N": on_wheel[:, 2].copy(),
+            "lateral_force_N": -on_wheel[:, 1],
+            "creep_force_N": np.stack([c["fx"], c["f_lat"]], axis=-1).reshape(8, 2),
+            "carbody_acc_m_s2": np.stack([az, ay], axis=1),
+            "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
+            "contact_stiffness_N_m": c["k_z"].copy(),
+            "contact_reference_z_m": self._rail["rail_z_m"].copy(),
+            "contact_reference_y_m": self._rail["rail_y_m"].copy(),
+            "contact_reference_vy_m_s": self._rail["rail_vy_m_s"].copy(),
+        }, tangent)
+
+    def _save_state(self):
+        # the irregularity time grid's origin is state too: its times t0 + k h differ from the times of a grid
+        # started elsewhere by round-off (a resumed run differed by 2e-11 relative without it)
+        return (self.q.copy(), self.v.copy(), self.a_prev.copy(), {k: v.copy() for k, v in self._rail.items()},
+                self.model.time_grid)
+
+    def _restore_state(self, state) -> None:
+        q, v, a, rail, grid = state
+        self.q, self.v, self.a_prev = q.copy(), v.copy(), a.copy()
+        self._rail = {k: val.copy() for k, val in rail.items()}
+        self.model.time_grid = grid
+        self._cache = None
+
+    def _state_arrays(self):
+        return (self.q, self.v)

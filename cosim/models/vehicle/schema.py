@@ -1,0 +1,162 @@
+"""Scene schema fragment of the ``vehicle`` section and its validation (the builder: :mod:`.builder`).
+
+Example scene fragment::
+
+    vehicle:
+      parameters_file: crh380a        # name in configs/vehicles or a path
+      x_lead0_m: 30
+      contact_geometry: conical
+      saturation: true
+      parameters: {conicity: 0.05}    # optional overrides of single parameters
+      irregularity:
+        source: spectrum              # spectrum | csv | none
+        spectrum: german_low
+        wavelength_min_m: 1.0
+        wavelength_max_m: 80.0
+        seed: 1
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import fields
+from pathlib import Path
+
+from cosim.config.schema import Key, Section
+from cosim.errors import ConfigError, Problem
+
+from .params import VehicleParams, read_vehicle_mapping, validate_params
+
+IRREGULARITY_SECTION = Section("irregularity", doc="Track irregularity seen by the vehicle", keys=(
+    Key("source", str, "spectrum", choices=("spectrum", "csv", "none"), doc="where the irregularity comes from"),
+    Key("spectrum", str, "german_low", doc="german_low, german_high, china, fra1..fra6"),
+    Key("wavelength_min_m", float, 1.0, unit="m", min=0.0, min_open=True, doc="shortest wavelength"),
+    Key("wavelength_max_m", float, 80.0, unit="m", min=0.0, min_open=True, doc="longest wavelength"),
+    Key("seed", int, 1, min=0, doc="seed of numpy PCG64"),
+    Key("dx_m", float, 0.05, unit="m", min=0.0, min_open=True, doc="sampling step of the generated track"),
+    Key("length_m", float, 2000.0, unit="m", min=0.0, min_open=True, doc="length of the generated sample"),
+    Key("csv_file", str, "", nullable=True, doc="measured irregularity CSV (source = csv)"),
+))
+
+def _unit(name: str) -> str:
+    for suffix, unit in (("_kg_m2", "kg m^2"), ("_kg", "kg"), ("_N_s_m", "N s/m"), ("_N_m_rad", "N m/rad"),
+                         ("_N_m", "N/m"), ("_m_N23", "m/N^(2/3)"), ("_rad_m", "rad/m"), ("_rad", "rad"),
+                         ("_Pa", "Pa"), ("_m", "m")):
+        if name.endswith(suffix):
+            return unit
+    return "-"
+
+
+#: optional overrides of single parameters of the vehicle file (all numbers, SI, unit in the name)
+PARAMETER_OVERRIDES = Section("parameters", optional=True, doc="overrides of single vehicle parameters", keys=tuple(
+    Key(f.name, float, None, unit=_unit(f.name), nullable=True, doc="override (see configs/vehicles/*.yaml)")
+    for f in fields(VehicleParams)))
+
+VEHICLE_SECTION = Section("vehicle", doc="38-DOF high-speed coach", keys=(
+    Key("parameters_file", str, "crh380a", doc="vehicle YAML: name in configs/vehicles or a path"),
+    Key("x_lead0_m", float, 30.0, unit="m", doc="position of the leading wheelset at t = 0"),
+    Key("contact_geometry", str, "conical", choices=("conical", "table"),
+        doc="conical (equivalent conicity) or table (precomputed from wheel and rail profiles)"),
+    Key("wheel_profile", str, "s1002",
+        doc="'s1002' (EN 13715, built from its published sections) or a wheel profile file (y z in mm, "
+            "see cosim.models.vehicle.profiles); used by contact_geometry table"),
+    Key("back_to_back_mm", float, None, unit="mm", nullable=True, min=1300.0, max=1400.0,
+        doc="wheelset back-to-back distance; null: 1360 for s1002 (UIC wheelsets), 1353 for a profile file "
+            "(Chinese wheelsets, LMA)"),
+    Key("rail_profile", str, "chn60", doc="'chn60' (built from its arcs) or a rail profile file (y z in mm)"),
+    Key("rail_cant", float, 0.025, min=0.0, max=0.1, doc="rail inclination (1:40 = 0.025)"),
+    Key("saturation", bool, True, doc="Shen-Hedrick-Elkins creep saturation"),
+    Key("hertz_tread", str, "parameter", choices=("parameter", "worn", "conical"),
+        doc="Hertz G: the parameter file's hertz_G_m_N23, or Zhai's worn / conical tread formula"),
+    Key("subcycle", bool, True, doc="sub-cycle the vehicle's explicit integrator inside a coupling step"),
+    PARAMETER_OVERRIDES,
+    IRREGULARITY_SECTION,
+))
+
+
+def _key_problems(section: Section, data: Mapping, prefix: str) -> list[Problem]:
+    problems = []
+    known = {k.name for k in section.keys}
+    for name in sorted(set(data) - known):
+        problems.append(Problem(f"{prefix}.{name}", data[name], "no such key"))
+    for key in section.keys:
+        if isinstance(key, Section) or key.name not in data:
+            continue
+        val = data[key.name]
+        if val is None and key.nullable:
+            continue
+        types = key.type if isinstance(key.type, tuple) else (key.type,)
+        if float in types:
+            types = types + (int,)
+        bad_type = isinstance(val, bool) and bool not in types
+        if bad_type or not isinstance(val, types):
+            problems.append(Problem(f"{prefix}.{key.name}", val, key.allowed()))
+            continue
+        lo_bad = key.min is not None and (val <= key.min if key.min_open else val < key.min)
+        hi_bad = key.max is not None and (val >= key.max if key.max_open else val > key.max)
+        if lo_bad or hi_bad or (key.choices and val not in key.choices):
+            problems.append(Problem(f"{prefix}.{key.name}", val, key.allowed()))
+    return problems
+
+
+def with_defaults(section: Section, data: Mapping | None) -> dict:
+    """Fill the defaults of ``section`` (one level) into a copy of ``data``."""
+    out = {k.name: k.default for k in section.keys if isinstance(k, Key)}
+    out.update(data or {})
+    return out
+
+
+def validate_vehicle_section(data: Mapping, track_length_m: float | None = None,
+                             check_keys: bool = True) -> list[Problem]:
+    """Every problem of a scene's ``vehicle`` section (all collected, none raised).
+
+    ``check_keys=False`` skips the per-key type and range checks (the scene
+    validator has done them) and keeps the cross-checks: files, parameter
+    values, spectrum band, vehicle length.
+    """
+    from cosim.models.irregularity import get_spectrum
+
+    data = with_defaults(VEHICLE_SECTION, data)
+    if isinstance(data.get("parameters"), Mapping):
+        data["parameters"] = {k: v for k, v in data["parameters"].items() if v is not None}
+    nested = ("irregularity", "parameters")
+    problems = (_key_problems(VEHICLE_SECTION, {k: v for k, v in data.items() if k not in nested}, "vehicle")
+                if check_keys else [])
+    for name in nested:
+        if data.get(name) is not None and not isinstance(data[name], Mapping):
+            problems.append(Problem(f"vehicle.{name}", data[name], "expected a mapping"))
+            data[name] = None
+    try:
+        mapping = read_vehicle_mapping(str(data["parameters_file"]))
+    except ConfigError as exc:
+        problems += exc.problems
+    else:
+        mapping.update(data.get("parameters") or {})
+        problems += validate_params(mapping)
+        length = mapping.get("vehicle_length_m")
+        if track_length_m is not None and isinstance(length, (int, float)) and length >= track_length_m:
+            problems.append(Problem("vehicle.parameters.vehicle_length_m", length,
+                                    f"a vehicle shorter than the track ({track_length_m} m)"))
+    wp = data.get("wheel_profile", "s1002")
+    if wp != "s1002" and not (isinstance(wp, str) and Path(wp).is_file()):
+        problems.append(Problem("vehicle.wheel_profile", wp, "'s1002' or an existing wheel profile file"))
+    rp = data.get("rail_profile")
+    if rp != "chn60" and not (isinstance(rp, str) and Path(rp).is_file()):
+        problems.append(Problem("vehicle.rail_profile", rp, "'chn60' or an existing rail profile file"))
+    irr = with_defaults(IRREGULARITY_SECTION, data.get("irregularity"))
+    if check_keys:
+        problems += _key_problems(IRREGULARITY_SECTION, irr, "vehicle.irregularity")
+    if irr["source"] == "spectrum":
+        try:
+            spec = get_spectrum(irr["spectrum"])
+            msg = spec.check_band(float(irr["wavelength_min_m"]), float(irr["wavelength_max_m"]))
+            if msg:
+                problems.append(Problem("vehicle.irregularity.wavelength_min_m/max_m",
+                                        [irr["wavelength_min_m"], irr["wavelength_max_m"]], msg))
+        except ValueError as exc:
+            problems.append(Problem("vehicle.irregularity.spectrum", irr["spectrum"], str(exc).split("; ")[-1]))
+        except TypeError:
+            pass  # already reported as a type problem
+    elif irr["source"] == "csv" and not (irr["csv_file"] and Path(irr["csv_file"]).is_file()):
+        problems.append(Problem("vehicle.irregularity.csv_file", irr["csv_file"], "an existing CSV file"))
+    return problems
