@@ -16,8 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from cosim.config.scene import load_scene
 from cosim.runner import run
+from cosim.scene.load import load_scene
 
 SCENE = Path(__file__).resolve().parent.parent / "configs" / "moving_load.yaml"
 VARIANTS = {

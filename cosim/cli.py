@@ -41,9 +41,9 @@ def main() -> None:
               help="do nothing if OUT already holds a complete run of the same resolved scene")
 def run(config, out, overrides, quiet, skip_complete, resume):
     """Run the scene CONFIG and write an HDF5 results file (or continue one with --resume RESULTS)."""
-    from .config.scene import load_scene
     from .runner import is_complete
     from .runner import run as run_scene
+    from .scene.load import load_scene
 
     try:
         if resume:
@@ -80,10 +80,10 @@ def _refuse(problems: list[Problem]) -> None:
 
 def _resumed_scene(results, config, out, overrides):
     """The scene recorded in ``results`` (checked like a scene file), refusing extra scene arguments."""
-    from .config.scene import scene_from_dict
     from .config.yamlread import parse_yaml
     from .io.checkpoint import resume_problems
     from .io.outpath import is_results_file
+    from .scene.load import scene_from_dict
 
     given = [("CONFIG", config), ("--set", list(overrides) or None), ("--out", out)]
     _refuse([Problem(k, v, "not with --resume: a resumed run continues the scene recorded in RESULTS, into the "
@@ -110,8 +110,8 @@ def _resumed_scene(results, config, out, overrides):
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="override a key (repeatable)")
 def validate(config, overrides):
     """Check the scene CONFIG without running it."""
-    from .config.scene import load_scene
     from .runner import Simulation
+    from .scene.load import load_scene
 
     try:
         scene = load_scene(config, list(overrides))
@@ -128,8 +128,9 @@ def validate(config, overrides):
 def schema(fmt):
     """List every scene key with its unit, default and allowed range."""
     from .config.docs import render
+    from .scene.schema import SCENE
 
-    click.echo(render(fmt))
+    click.echo(render(SCENE, fmt))
 
 
 def _attach_dem_worker() -> None:

@@ -19,7 +19,6 @@ from .io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_che
 from .io.progress import Progress
 from .io.provenance import metadata
 from .io.recorder import Recorder
-from .links.fdm_anchors import make_fdm
 from .links.rail_fastener_sleeper import (
     MicroRecorder,
     dead_load_N,
@@ -30,6 +29,7 @@ from .links.rail_fastener_sleeper import (
 )
 from .models.track.participant import TrackParticipant
 from .models.track.probes import TrackProbes
+from .scene.fdm import make_fdm
 from .scene.source import VEHICLE_CHANNELS, make_source, settle
 
 
@@ -95,7 +95,7 @@ class Simulation:
 
     def _check_steps(self) -> None:
         """Refuse a master step above any participant's stability limit (before anything runs)."""
-        dt = self.scene.cfg.dt_s  # the vehicle-track limit is a scene check (cosim.config.checks)
+        dt = self.scene.cfg.dt_s  # the vehicle-track limit is a scene check (cosim.scene.checks)
         for p in self.participants:
             if dt > p.critical_dt:
                 err = StabilityError(p.name, dt, p.critical_dt)

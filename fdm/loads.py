@@ -146,6 +146,30 @@ class LoadsMixin:
         p = self.patches[name]
         return self._face_u[p.face][(slice(None), *p.index)].reshape(self.ndim, -1).mean(axis=1)
 
+    def patch_mean_operator(self, names) -> tuple:
+        """``(face, P)``: a sparse ``P`` that averages the face's cells over each named patch (all on one face).
+
+        ``P @ field.ravel()`` for a face field of :meth:`face_cell_velocity` or :meth:`face_cell_displacement`
+        (one component) gives the patch means, in the order of ``names``.
+        """
+        import scipy.sparse as sp
+
+        patches = [self.patches[name] for name in names]
+        face = patches[0].face
+        if any(p.face != face for p in patches):
+            raise ValueError(f"patches {list(names)} lie on several faces")
+        shape = self._face_shape[face]
+        rows, cols = [], []
+        for i, p in enumerate(patches):
+            mask = np.zeros(shape, bool)
+            mask[p.index] = True
+            idx = np.flatnonzero(mask)
+            rows += [i] * len(idx)
+            cols += list(idx)
+        counts = np.bincount(rows, minlength=len(patches))
+        vals = 1.0 / counts[rows]
+        return face, sp.csr_matrix((vals, (rows, cols)), shape=(len(patches), int(np.prod(shape))))
+
     def _assemble_loads(self) -> bool:
         """Rebuild face and edge loads from the patches if they changed; True if rebuilt."""
         if not self._loads_dirty:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.config.scene import scene_from_dict
+from cosim.scene.load import scene_from_dict
 
 
 def scene(sleepers=(50, 20, 150), overrides=(), **top):

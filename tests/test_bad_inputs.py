@@ -18,8 +18,9 @@ import pytest
 from click.testing import CliRunner
 
 from cosim.cli import main
-from cosim.config.scene_schema import COUPLING, INTEGRATOR, OUTPUTS, SCENE, TRACK
+from cosim.config.scene_schema import COUPLING, INTEGRATOR, OUTPUTS, TRACK
 from cosim.config.schema import Key, Section
+from cosim.scene.schema import SCENE
 
 ROOT = Path(__file__).resolve().parents[1]
 ML, SMOKE, VEH = (str(ROOT / "configs" / n) for n in ("moving_load.yaml", "smoke.yaml", "vehicle_track.yaml"))

@@ -6,8 +6,8 @@ import sys
 import pytest
 import yaml
 
-from cosim.config.scene import load_scene, scene_from_dict
 from cosim.errors import ConfigError
+from cosim.scene.load import load_scene, scene_from_dict
 from helpers import scene
 
 

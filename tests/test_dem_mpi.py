@@ -17,10 +17,10 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.config.scene import load_scene
 from cosim.errors import ConfigError, DemWorkerError
 from cosim.models.dem.client import DemClient
 from cosim.runner import run
+from cosim.scene.load import load_scene
 from helpers import SOFT_SMOKE, liggghts_available
 
 SMOKE = "configs/smoke.yaml"

@@ -4,9 +4,9 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.config.scene import load_scene
 from cosim.models.dem.micro import write_contacts_vtk
 from cosim.runner import run
+from cosim.scene.load import load_scene
 from helpers import SOFT_SMOKE, liggghts_available
 
 

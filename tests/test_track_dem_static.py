@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from cosim.config.scene import load_scene
 from cosim.links.rail_fastener_sleeper import dead_load_N, lumped_support_N_m, static_support_N_m
 from cosim.models.track.participant import TrackParticipant
+from cosim.scene.load import load_scene
 
 SMOKE = "configs/smoke.yaml"
 

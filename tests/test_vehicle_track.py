@@ -4,9 +4,9 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.config.scene import load_scene
 from cosim.errors import ConfigError
 from cosim.runner import Simulation, run
+from cosim.scene.load import load_scene
 from helpers import fit_order
 
 SHORT = ["vehicle.irregularity.source=none", "duration_s=0.06"]

@@ -1,21 +1,27 @@
 """Consistency checks across keys (geometry that must add up).
 
 Each check reads the resolved dict and skips itself when a value it needs is
-already invalid (``None``), so one bad key does not hide the others.
+already invalid (``None``), so one bad key does not hide the others. These are
+pure functions of the resolved data; the checks that need a model's code (the
+vehicle file, the DEM bed, the FDM bodies) are in :mod:`cosim.scene.checks`.
 """
 
 from __future__ import annotations
 
 from ..errors import Problem
-from .dem_checks import dem_problems
 from .scene_schema import HISTORY_CHOICES
 
 
 def consistency_problems(r: dict) -> list[Problem]:
     """All cross-key problems of a resolved scene."""
+    return run_checks(r, (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _step_count,
+                          _needs_load))
+
+
+def run_checks(r: dict, checks) -> list[Problem]:
+    """The problems of every check in ``checks``; a check whose inputs are already invalid is skipped."""
     out: list[Problem] = []
-    for check in (_track_length, _rail_extent_checks, _histories, _dt_vs_duration, _step_count, _needs_load,
-                  _vehicle, _vehicle_step, dem_problems, _fdm):
+    for check in checks:
         try:
             out += check(r)
         except (TypeError, KeyError, AttributeError):
@@ -37,13 +43,14 @@ def _track_length(r):
     return []
 
 
-def _rail_extent(r):
+def rail_extent(r: dict) -> tuple[float, float]:
+    """First and last rail seat position of a resolved scene, m (the loads' range along the rails)."""
     a = r["track"]["sleeper_spacing_m"]
     return 0.5 * a, (_n_sleepers(r) - 0.5) * a
 
 
 def _rail_extent_checks(r):
-    lo, hi = _rail_extent(r)
+    lo, hi = rail_extent(r)
     out = []
     for i, ob in enumerate(r["outputs"]["observe"]):
         if ob["x_m"] is not None and not lo <= ob["x_m"] <= hi:
@@ -59,11 +66,11 @@ def _rail_extent_checks(r):
             out.append(Problem("loads.wheels", f"last wheel {tail:g} m behind",
                                f"all wheels must start on the rails: start_x_m ({x0:g}) minus the largest "
                                f"offset must be >= {lo:g} m"))
-        out += _run_end(r, x0, hi, "leading load")
+        out += run_end(r, x0, hi, "leading load")
     return out
 
 
-def _run_end(r, x0: float, hi: float, what: str) -> list[Problem]:
+def run_end(r: dict, x0: float, hi: float, what: str) -> list[Problem]:
     """The leading load / wheelset must stay on the rails until the end of the run."""
     by_length = r["duration_s"] is None
     end = x0 + (r["run_length_m"] if by_length else r["duration_s"] * r["speed_kmh"] / 3.6)
@@ -101,56 +108,9 @@ def _step_count(r):
     return []
 
 
-def _vehicle_step(r):
-    from ..scene.source import vehicle_dt_max_s
-
-    jac = r["coupling"]["contact_jacobian"]
-    limit = vehicle_dt_max_s(jac)
-    if not r.get("vehicle") or r["dt_s"] <= limit:
-        return []
-    how = "with" if jac else "without"
-    return [Problem("dt_s", r["dt_s"], f"the vehicle-track coupling {how} the contact Jacobian is verified only up "
-                                       f"to {limit:g} s (measured; docs/vehicle.md); use dt_s <= {limit:g}")]
-
-
 def _needs_load(r):
     if not r.get("loads") and not r.get("vehicle"):
         return [Problem("loads", None, "a scene needs moving loads (loads:) or a vehicle (vehicle:)")]
     if r.get("loads") and r.get("vehicle"):
         return [Problem("loads", "loads and vehicle", "give either moving loads or a vehicle, not both")]
     return []
-
-
-def _vehicle(r):
-    v = r.get("vehicle")
-    if not v:
-        return []
-    from ..models.vehicle.schema import validate_vehicle_section
-
-    lo, hi = _rail_extent(r)
-    out = validate_vehicle_section(v, track_length_m=hi - lo, check_keys=False)
-    x0 = v["x_lead0_m"]
-    length = _vehicle_axle_span(v)
-    if x0 is not None and length is not None and not (lo <= x0 - length and x0 <= hi):
-        out.append(Problem("vehicle.x_lead0_m", x0, f"all wheelsets must start on the rails ({lo:g} to {hi:g} m); "
-                                                    f"the last one is {length:g} m behind the first"))
-    if x0 is not None:
-        out += _run_end(r, x0, hi, "leading wheelset")
-    return out
-
-
-def _vehicle_axle_span(v):
-    from ..models.vehicle.params import load_vehicle_file
-
-    try:
-        p = load_vehicle_file(str(v["parameters_file"]),
-                              {k: x for k, x in (v.get("parameters") or {}).items() if x is not None} or None)
-    except Exception:  # noqa: BLE001 - a bad file is reported by validate_vehicle_section
-        return None
-    return 2 * (p.half_bogie_distance_m + p.half_wheelbase_m)
-
-
-def _fdm(r):
-    from ..links.fdm_anchors import fdm_problems
-
-    return fdm_problems(r) if r.get("fdm") else []

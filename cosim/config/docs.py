@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from .scene_schema import SCENE
 from .schema import REQUIRED, Key, ListOf, Section
 
 
@@ -20,9 +19,10 @@ def _rows(section: Section, prefix: str = ""):
             yield from _rows(spec.item, path + "[i].")
 
 
-def render(fmt: str = "text") -> str:
-    """All keys of a scene with unit, default, allowed values and meaning."""
-    rows = list(_rows(SCENE))
+def render(section: Section, fmt: str = "text") -> str:
+    """All keys of ``section`` (the scene: :data:`cosim.scene.schema.SCENE`) with unit, default, allowed values
+    and meaning."""
+    rows = list(_rows(section))
     if fmt == "markdown":
         lines = ["| key | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
         lines += ["| `" + r[0] + "` | " + " | ".join(str(x).replace("|", "/") for x in r[1:]) + " |" for r in rows]

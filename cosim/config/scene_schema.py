@@ -9,11 +9,6 @@ are cited in ``configs/moving_load.yaml``.
 
 from __future__ import annotations
 
-from dataclasses import replace
-
-from ..links.fdm_anchors import FDM_SECTION
-from ..models.dem.schema import DEM_SECTION
-from ..models.vehicle.schema import VEHICLE_SECTION
 from .schema import Key, ListOf, Section
 
 F = float
@@ -142,7 +137,8 @@ OUTPUTS = Section("outputs", (
         doc="write the whole coupled state every N master steps for cosim run --resume (0 = off)"),
 ), doc="what is written to the HDF5 results")
 
-SCENE = Section("scene", (
+#: the scene's own keys, ahead of its sections
+SCENE_KEYS = (
     Key("title", str, "", doc="free text"),
     Key("seed", int, 0, "-", min=0, doc="random seed (irregularities, DEM packing)"),
     Key("speed_kmh", F, 300.0, "km/h", **POS, max=1000.0, doc="running speed"),
@@ -152,8 +148,18 @@ SCENE = Section("scene", (
     Key("run_length_m", F, 47.25, "m", **POS, doc="distance the leading load travels (paper: 47.25 m)"),
     Key("max_steps", int, 10_000_000, "-", min=1,
         doc="refuse a scene of more master steps (a guard against absurd dt_s or duration_s); raise to run it"),
-    TRACK, LOADS, replace(VEHICLE_SECTION, optional=True), DEM_SECTION, FDM_SECTION, INTEGRATOR, COUPLING, OUTPUTS,
-), doc="a cosim scene")
+)
+
+
+def scene_section(*model_sections: Section) -> Section:
+    """The whole scene: its keys, the track and loads, the models' own sections, integrator, coupling, outputs.
+
+    The models declare their sections next to their code (``cosim.models.*.schema``); the composition root
+    (:mod:`cosim.scene.schema`) hands them in, so this package imports no model.
+    """
+    return Section("scene", (*SCENE_KEYS, TRACK, LOADS, *model_sections, INTEGRATOR, COUPLING, OUTPUTS),
+                   doc="a cosim scene")
+
 
 HISTORY_CHOICES = ("rail_displacement", "rail_velocity", "rail_acceleration", "fastener_force",
                    "sleeper_displacement", "ballast_displacement")

@@ -1,4 +1,4 @@
-"""FDM continua in a scene: ``sleeper: fdm`` and ``subgrade: fdm`` zones.
+"""The FDM anchor link: the track's anchor springs against the FDM sleeper and subgrade patches.
 
 The track anchors its DOFs to points of the FDM bodies with its own
 spring-dampers (see :class:`cosim.models.track.assembly.Anchors`): rail seats to the
@@ -18,122 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config.schema import Key, ListOf, Section
-from ..core.coupling import Exchange
 from ..core.participant import Participant
-from ..errors import ConfigError, Problem
-from .fdm_sleeper_bottom import DEM_KINEMATICS, SleeperBottom, patch_operator
-
-F = float
-POS = {"min": 0.0, "min_open": True}
-
-LAYER = Section("layer", (
-    Key("thickness_m", F, unit="m", doc="layer thickness (the last layer extends to the bottom)", **POS),
-    Key("E_Pa", F, unit="Pa", doc="Young's modulus", **POS),
-    Key("nu", F, unit="-", doc="Poisson's ratio", min=-1.0, max=0.5, min_open=True, max_open=True),
-    Key("rho_kg_m3", F, unit="kg/m^3", doc="density", **POS),
-), doc="a subgrade layer, top to bottom")
-
-_BODY_KEYS = (
-    Key("alpha_damping_1_s", F, 0.0, "1/s", min=0.0, doc="mass-proportional damping"),
-    Key("f_max_Hz", F, None, "Hz", nullable=True, **POS,
-        doc="highest frequency to resolve: refused below 5, warned below 10 points per wavelength"),
-)
-
-FDM_SECTION = Section("fdm", optional=True, doc="finite-difference sleepers and subgrade", keys=(
-    Section("sleeper", (
-        Key("width_m", F, 0.3, "m", **POS, doc="sleeper width along the track"),
-        Key("height_m", F, 0.2, "m", **POS, doc="sleeper height"),
-        Key("spacing_m", F, 0.05, "m", **POS, doc="FDM cell size"),
-        Key("E_Pa", F, 3.6e10, "Pa", **POS, doc="prestressed concrete modulus"),
-        Key("nu", F, 0.2, "-", min=-1.0, max=0.5, min_open=True, max_open=True, doc="Poisson's ratio"),
-        Key("rho_kg_m3", F, 2500.0, "kg/m^3", **POS, doc="density"),
-        Key("n_bottom_strips", int, 5, "-", min=1, doc="lateral strips of the bottom face"),
-        *_BODY_KEYS,
-    ), doc="FDM concrete sleeper (length = track.sleeper.length_m)"),
-    Section("subgrade", (
-        Key("width_m", F, 8.0, "m", **POS, doc="block width across the track"),
-        Key("depth_m", F, 6.0, "m", **POS, doc="block depth"),
-        Key("spacing_m", F, 0.25, "m", **POS, doc="FDM cell size"),
-        Key("margin_m", F, 3.0, "m", min=0.0, doc="block length beyond the zone at each end"),
-        Key("patch_width_m", F, 3.0, "m", **POS, doc="lateral size of each sleeper's loading patch"),
-        ListOf("layers", LAYER, min_len=1, default=[
-            {"thickness_m": 3.0, "E_Pa": 1.5e8, "nu": 0.3, "rho_kg_m3": 1950.0},
-            {"thickness_m": 1.0, "E_Pa": 8.0e7, "nu": 0.35, "rho_kg_m3": 1850.0}],
-            doc="embankment over natural ground, top to bottom"),
-        Key("interface_k_N_m", F, 6.5e8, "N/m", **POS, doc="ballast block-subgrade interface stiffness"),
-        Key("interface_c_Ns_m", F, 0.0, "N s/m", min=0.0, doc="interface damping"),
-        *_BODY_KEYS,
-    ), doc="FDM subgrade block under the subgrade: fdm sleepers (viscoelastic sides and bottom)"),
-))
-
-
-def fdm_problems(r: dict) -> list[Problem]:
-    """Scene-level FDM checks: contiguous subgrade zone that fits under the track, valid bodies."""
-    zones = r["track"]["zones"]
-    sub = [k for z in zones for k in [z["subgrade"]] * z["sleepers"]]
-    slp = [k for z in zones for k in [z["sleeper"]] * z["sleepers"]]
-    if "fdm" not in sub and "fdm" not in slp:
-        return []
-    out = []
-    idx = np.flatnonzero(np.array(sub) == "fdm")
-    if len(idx) and np.any(np.diff(idx) != 1):
-        out.append(Problem("track.zones", "subgrade: fdm in separate ranges", "one contiguous range of sleepers"))
-    if len(idx):
-        a, s = r["track"]["sleeper_spacing_m"], r["fdm"]["subgrade"]
-        x0, x1 = idx[0] * a - s["margin_m"], (idx[-1] + 1) * a + s["margin_m"]
-        if x0 < 0 or x1 > len(sub) * a:
-            out.append(Problem("fdm.subgrade.margin_m", s["margin_m"],
-                               f"the block ({x0:g} to {x1:g} m) must fit under the track (0 to {len(sub) * a:g} m): "
-                               "reduce the margin or move the zone"))
-    try:
-        build_bodies(r, probe=True)
-    except ConfigError as exc:
-        out += exc.problems
-    return out
-
-
-def _bodies_kwargs(r: dict):
-    zones = r["track"]["zones"]
-    slp = [k for z in zones for k in [z["sleeper"]] * z["sleepers"]]
-    sub = [k for z in zones for k in [z["subgrade"]] * z["sleepers"]]
-    a = r["track"]["sleeper_spacing_m"]
-    s, g = r["fdm"]["sleeper"], r["fdm"]["subgrade"]
-    n_fdm = slp.count("fdm")
-    sleeper = None if not n_fdm else dict(
-        length_m=r["track"]["sleeper"]["length_m"], width_m=s["width_m"], height_m=s["height_m"],
-        spacing_m=s["spacing_m"], E_Pa=s["E_Pa"], nu=s["nu"], rho_kg_m3=s["rho_kg_m3"],
-        rail_seat_half_spacing_m=r["track"]["rail"]["half_spacing_m"], n_bottom_strips=s["n_bottom_strips"],
-        alpha_damping_1_s=s["alpha_damping_1_s"], f_max_Hz=s["f_max_Hz"], n_sleepers=n_fdm)
-    idx = np.flatnonzero(np.array(sub) == "fdm")
-    subgrade = None if not len(idx) else dict(
-        x_range_m=(idx[0] * a - g["margin_m"], (idx[-1] + 1) * a + g["margin_m"]), width_m=g["width_m"],
-        depth_m=g["depth_m"], spacing_m=g["spacing_m"], layers=[dict(x) for x in g["layers"]],
-        sleeper_x_m=tuple((idx + 0.5) * a), patch_size_m=(a, g["patch_width_m"]),
-        alpha_damping_1_s=g["alpha_damping_1_s"], f_max_Hz=g["f_max_Hz"])
-    return sleeper, subgrade
-
-
-def build_bodies(r: dict, probe: bool = False):
-    """The FDM participants of a resolved scene; FDM input errors become :class:`ConfigError` (fdm.* keys)."""
-    from fdm import FdmInputError
-
-    from ..models.fdm_bodies.participant import FdmSleeperParticipant, FdmSubgradeParticipant
-
-    sk, gk = _bodies_kwargs(r)
-    out, problems = [], []
-    for kind, kw, cls in (("sleeper", sk, FdmSleeperParticipant), ("subgrade", gk, FdmSubgradeParticipant)):
-        if kw is None:
-            continue
-        if probe:  # validate cheaply: a one-sleeper / coarse copy is enough to check the inputs
-            kw = dict(kw, n_sleepers=1) if kind == "sleeper" else kw
-        try:
-            out.append(cls(f"fdm_{kind}", **kw))
-        except FdmInputError as exc:
-            problems += [Problem(f"fdm.{kind}.{k}", v, a) for k, v, a in exc.problems]
-    if problems:
-        raise ConfigError(problems)
-    return out
+from .fdm_sleeper_bottom import DEM_KINEMATICS, patch_operator
 
 
 class FdmZone(Participant):
@@ -203,7 +89,7 @@ class FdmZone(Participant):
         """Anchor-end vertical displacement and velocity on one body (patch means through sparse operators)."""
         w, vw = np.zeros(self.n), np.zeros(self.n)
         for _group, W, (face, P), axis in entries:
-            w += W @ (P @ body.solver._face_u[face][axis].ravel())
+            w += W @ (P @ body.solver.face_cell_displacement(face)[axis].ravel())
             vw += W @ (P @ body.solver.face_cell_velocity(face)[axis].ravel())
         return w, vw
 
@@ -249,31 +135,3 @@ class FdmZone(Participant):
 
     def _state_arrays(self):
         return tuple(a for body, _ in self.parts for a in body.solver.state_arrays())
-
-
-def make_fdm(scene, track):
-    """The FDM zone participant (sleeper and/or subgrade bodies) and its exchanges with the track."""
-    r = scene.resolved
-    if r.get("fdm") is None:
-        return [], []
-    bodies = {p.name: p.body for p in build_bodies(r)}
-    parts = []
-    if "fdm_sleeper" in bodies:
-        parts.append((bodies["fdm_sleeper"], [("rail_seats", "seat", 2), ("rail_seats", "seat_y", 1),
-                                              ("bottom", "bottom", 2)]))
-    if "fdm_subgrade" in bodies:
-        parts.append((bodies["fdm_subgrade"], [("sleepers", "subgrade", 2)]))
-    slp = np.array(scene.zone_of_sleeper("sleeper"))
-    sub = np.array(scene.zone_of_sleeper("subgrade"))
-    strip_y = bodies["fdm_sleeper"].bottom_strip_y_m if "fdm_sleeper" in bodies else np.zeros(1)
-    bottom = None
-    if "fdm_sleeper" in bodies:
-        ts = scene.cfg.track.sleeper
-        on_dem = np.array(scene.zone_of_sleeper("ballast"))[slp == "fdm"] == "dem"
-        bottom = SleeperBottom(bodies["fdm_sleeper"], on_dem, strip_y, ts.lateral_k_N_m, ts.lateral_c_Ns_m,
-                               r["fdm"]["sleeper"]["height_m"])
-    zone = FdmZone(track.anchors, parts, np.flatnonzero(slp == "fdm"), np.flatnonzero(sub == "fdm"), strip_y,
-                   bottom)
-    ex = [Exchange("track", k, "fdm", k) for k in ("anchor_u_m", "anchor_v_m_s")]
-    ex += [Exchange("fdm", k, "track", k) for k in ("anchor_z_m", "anchor_vz_m_s")]
-    return [zone], ex

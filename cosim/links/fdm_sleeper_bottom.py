@@ -65,7 +65,7 @@ class SleeperBottom:
     def _strips(self, which: str) -> np.ndarray:
         """Strip-mean displacement or velocity, (n_sleepers, n_strips, 3)."""
         s = self.body.solver
-        field = s._face_u[self.face] if which == "u" else s.face_cell_velocity(self.face)
+        field = s.face_cell_displacement(self.face) if which == "u" else s.face_cell_velocity(self.face)
         return np.stack([self.P @ field[a].ravel() for a in range(3)], axis=-1).reshape(-1, self.ns, 3)
 
     def forces(self) -> np.ndarray:
@@ -97,22 +97,6 @@ class SleeperBottom:
 
 
 def patch_operator(body, group):
-    """(face, P): sparse P averaging the face's cells over each patch of ``group`` (all on one face)."""
-    import scipy.sparse as sp
-
-    solver = body.solver
-    patches = [solver.patches[name] for name in body.groups[group]]
-    face = patches[0].face
-    if any(p.face != face for p in patches):
-        raise ValueError(f"patches of group {group} lie on several faces")
-    shape = solver._face_shape[face]
-    rows, cols = [], []
-    for i, p in enumerate(patches):
-        mask = np.zeros(shape, bool)
-        mask[p.index] = True
-        idx = np.flatnonzero(mask)
-        rows += [i] * len(idx)
-        cols += list(idx)
-    counts = np.bincount(rows, minlength=len(patches))
-    vals = 1.0 / counts[rows]
-    return face, sp.csr_matrix((vals, (rows, cols)), shape=(len(patches), int(np.prod(shape))))
+    """``(face, P)`` averaging the face's cells over each patch of ``group`` (see
+    :meth:`fdm.loads.LoadsMixin.patch_mean_operator`)."""
+    return body.solver.patch_mean_operator(body.groups[group])

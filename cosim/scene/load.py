@@ -12,12 +12,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..config.checks import consistency_problems
+from ..config.overrides import apply_overrides
+from ..config.validate import freeze, resolve
+from ..config.yamlread import read_yaml
 from ..errors import ConfigError
-from .checks import consistency_problems
-from .overrides import apply_overrides
-from .scene_schema import SCENE
-from .validate import freeze, resolve
-from .yamlread import read_yaml
+from ..models.dem.schema import DEM_SECTION
+from ..models.fdm_bodies.schema import FDM_SECTION
+from .checks import model_problems
+from .schema import SCENE
 
 
 @dataclass(frozen=True)
@@ -79,7 +82,7 @@ def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>"
     resolved, found = resolve(raw, SCENE)
     problems += found
     _fill_needed_sections(resolved)
-    problems += consistency_problems(resolved)
+    problems += consistency_problems(resolved) + model_problems(resolved)
     if problems:
         raise ConfigError(problems)
     return Scene(cfg=freeze(resolved, SCENE), resolved=resolved, source=source)
@@ -87,8 +90,6 @@ def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>"
 
 def _fill_needed_sections(resolved: dict) -> None:
     """Zones with ``ballast: dem`` / FDM models need the ``dem`` / ``fdm`` section: fill its defaults if missing."""
-    from .scene_schema import DEM_SECTION, FDM_SECTION
-
     zones = resolved.get("track", {}).get("zones") or []
     if resolved.get("dem") is None and any(z.get("ballast") == "dem" for z in zones):
         resolved["dem"], _ = resolve({}, DEM_SECTION, "dem")

@@ -1,0 +1,62 @@
+"""Scene checks that need a model's code: the vehicle file and its band, the vehicle's step, the DEM bed, the FDM
+bodies.
+
+They run after the pure checks of :mod:`cosim.config.checks`, on the same resolved dict, and report the same
+way: every problem, none raised.
+"""
+
+from __future__ import annotations
+
+from ..config.checks import rail_extent, run_checks, run_end
+from ..errors import Problem
+from .dem_checks import dem_problems
+from .fdm import fdm_problems
+from .source import vehicle_dt_max_s
+
+
+def model_problems(r: dict) -> list[Problem]:
+    """All problems of a resolved scene that the models' own checks find."""
+    return run_checks(r, (_vehicle, _vehicle_step, dem_problems, _fdm))
+
+
+def _vehicle_step(r):
+    jac = r["coupling"]["contact_jacobian"]
+    limit = vehicle_dt_max_s(jac)
+    if not r.get("vehicle") or r["dt_s"] <= limit:
+        return []
+    how = "with" if jac else "without"
+    return [Problem("dt_s", r["dt_s"], f"the vehicle-track coupling {how} the contact Jacobian is verified only up "
+                                       f"to {limit:g} s (measured; docs/vehicle.md); use dt_s <= {limit:g}")]
+
+
+def _vehicle(r):
+    v = r.get("vehicle")
+    if not v:
+        return []
+    from ..models.vehicle.schema import validate_vehicle_section
+
+    lo, hi = rail_extent(r)
+    out = validate_vehicle_section(v, track_length_m=hi - lo, check_keys=False)
+    x0 = v["x_lead0_m"]
+    length = _vehicle_axle_span(v)
+    if x0 is not None and length is not None and not (lo <= x0 - length and x0 <= hi):
+        out.append(Problem("vehicle.x_lead0_m", x0, f"all wheelsets must start on the rails ({lo:g} to {hi:g} m); "
+                                                    f"the last one is {length:g} m behind the first"))
+    if x0 is not None:
+        out += run_end(r, x0, hi, "leading wheelset")
+    return out
+
+
+def _vehicle_axle_span(v):
+    from ..models.vehicle.params import load_vehicle_file
+
+    try:
+        p = load_vehicle_file(str(v["parameters_file"]),
+                              {k: x for k, x in (v.get("parameters") or {}).items() if x is not None} or None)
+    except Exception:  # noqa: BLE001 - a bad file is reported by validate_vehicle_section
+        return None
+    return 2 * (p.half_bogie_distance_m + p.half_wheelbase_m)
+
+
+def _fdm(r):
+    return fdm_problems(r) if r.get("fdm") else []
