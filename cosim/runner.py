@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .core.coupling import make_scheme
+from .config.units import unit_of
 from .errors import ConfigError, Problem, StabilityError
 from .io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
 from .io.progress import Progress
@@ -29,6 +29,7 @@ from .links.rail_fastener_sleeper import (
 )
 from .models.track.participant import TrackParticipant
 from .models.track.probes import TrackProbes
+from .scene.coupling import choose_iterated, make_scheme
 from .scene.fdm import make_fdm
 from .scene.source import VEHICLE_CHANNELS, make_source, settle
 
@@ -71,7 +72,7 @@ class Simulation:
                                       interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0))
         self.participants = [self.source, self.track]
         self.exchanges = list(src.exchanges)
-        iterated = list(src.iterated or [])
+        offered = list(src.iterated or [])  # what each partner offers an implicit scheme to iterate on
         dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
         self.dem = dem_parts[0] if dem_parts else None
         if dem_parts:
@@ -79,7 +80,6 @@ class Simulation:
                 if len(self.track.dem_sleepers) else 0.0
             self.participants += dem_parts
             self.exchanges += dem_ex
-            iterated = dem_iter  # the paper's iteration (Eq. 3) is on the ballast reaction
         fdm_parts, fdm_ex = make_fdm(scene, self.track)
         self.fdm = fdm_parts[0] if fdm_parts else None
         self.fdm_moves_dem = bool(dem_parts) and kinematics_source(scene) == "fdm"
@@ -88,7 +88,10 @@ class Simulation:
         else:
             self.participants += fdm_parts
         self.exchanges += fdm_ex
-        self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
+        # default: the paper's iteration (Eq. 3) on the ballast reaction in a DEM scene, else the contact force;
+        # coupling.iterate names the set, and the set used is recorded (coupling/iterated)
+        self.iterated = choose_iterated(cfg.coupling.iterate, offered + list(dem_iter), dem_iter or offered)
+        self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=self.iterated,
                                   init_order=[p.name for p in dem_parts + fdm_parts])
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
@@ -152,7 +155,13 @@ class Simulation:
                       "rail / side of each anchor (0 left, 1 right)")
         if self.scene.cfg.coupling.scheme == "implicit":
             rec.channel("coupling/iterations", (), "-", "coupling iterations per step", dtype=np.int32)
-            rec.channel("coupling/residual", (), "N", "final coupling residual per step")
+            rec.channel("coupling/residual", (), "-", "largest final residual per step, each iterated quantity in "
+                                                      "units of its tolerance (converged: <= 1)")
+            for ex in self.iterated:
+                rec.channel(f"coupling/residual_{ex.input}", (), unit_of(ex.input),
+                            f"final residual of {ex.input} per step, max |x_tilde - x|")
+            rec.write("coupling/iterated", np.array([str(ex) for ex in self.iterated], dtype="S"), "-",
+                      "the exchanges the implicit scheme iterates on (source.output -> target.input)")
 
     def row(self, info) -> dict:
         """One row of every time-history channel."""
@@ -172,8 +181,10 @@ class Simulation:
             owner = fo if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
             row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
         if self.scene.cfg.coupling.scheme == "implicit":
-            row["coupling/iterations"], row["coupling/residual"] = (0, 0.0) if info is None else (info.iterations,
-                                                                                               info.residual)
+            row["coupling/iterations"] = 0 if info is None else info.iterations
+            row["coupling/residual"] = 0.0 if info is None else info.residual
+            for n, ex in enumerate(self.iterated):
+                row[f"coupling/residual_{ex.input}"] = 0.0 if info is None else info.residuals[n]
         return row
 
     def measures(self, rec: Recorder) -> dict:
@@ -268,13 +279,9 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
     return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path), measures, notes)
 
 
-MEASURE_UNITS = {"_N": "N", "_m": "m"}
-
-
 def _write_measures(rec: Recorder, m: dict, prefix: str = "measures") -> None:
     for k, v in m.items():
         if isinstance(v, dict):
             _write_measures(rec, v, f"{prefix}/{k}")
             continue
-        unit = next((u for suffix, u in MEASURE_UNITS.items() if k.endswith(suffix)), "-")
-        rec.write(f"{prefix}/{k}", v, unit)
+        rec.write(f"{prefix}/{k}", v, unit_of(k))

@@ -8,7 +8,8 @@ all-lumped track; the implicit scheme must converge below tolerance, and Aitken 
 import numpy as np
 import pytest
 
-from cosim.core.coupling import AitkenRelaxation, ConstantRelaxation, Exchange, ExplicitScheme, ImplicitScheme
+from cosim.core.acceleration import AitkenRelaxation, ConstantRelaxation
+from cosim.core.coupling import Exchange, ExplicitScheme, ImplicitScheme
 from cosim.errors import ParticipantError
 from cosim.models.loads import MovingLoads
 from cosim.models.track.participant import TrackParticipant

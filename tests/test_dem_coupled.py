@@ -165,16 +165,18 @@ def test_killed_worker_reported_and_results_kept(tmp_path):
 
 def test_implicit_residual_below_tolerance_aitken_faster(tmp_path):
     # Implicit fixed-point coupling on the ballast reaction (Eq. 3), each iteration re-running the DEM from the
-    # step's checkpoint. With a 2 N tolerance every step must end below it (measured: max 1.99 N constant,
+    # step's checkpoint. With a 2 N tolerance on the force (and 2 N m on the torque: the one number both shared
+    # before the tolerances were per quantity) every step must end below it (measured: max 1.99 N constant,
     # 1.96 N Aitken), and Aitken must need fewer iterations on average (measured 3.3 vs 4.7).
     means = {}
     for relax in ("constant", "aitken"):
         out = tmp_path / f"{relax}.h5"
         scene = load_scene(SMOKE, ["coupling.scheme=implicit", f"coupling.relaxation={relax}", "duration_s=0.03",
-                                   "coupling.tolerance_N=2", *SOFT_SMOKE])
+                                   "coupling.tolerance_N=2", "coupling.tolerance_Nm=2", *SOFT_SMOKE])
         run(scene, out, progress=False)
         with h5py.File(out) as f:
-            it, res = f["coupling/iterations"][1:], f["coupling/residual"][1:]
+            it, res = f["coupling/iterations"][1:], f["coupling/residual_dem_reaction_N"][1:]
+            assert f["coupling/residual_dem_reaction_torque_Nm"][1:].max() <= 2.0
         assert res.max() <= 2.0
         means[relax] = it.mean()
     assert means["aitken"] < means["constant"]

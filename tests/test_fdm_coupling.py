@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from cosim.core.coupling import AitkenRelaxation, Exchange, ExplicitScheme, ImplicitScheme
+from cosim.core.acceleration import AitkenRelaxation
+from cosim.core.coupling import Exchange, ExplicitScheme, ImplicitScheme
 from cosim.core.participant import Participant
 from cosim.models.fdm_bodies.participant import FdmSleeperParticipant
 

@@ -109,7 +109,14 @@ COUPLING = Section("coupling", (
     Key("scheme", str, "explicit", choices=("explicit", "implicit"), doc="coupling scheme"),
     Key("relaxation", str, "constant", choices=("constant", "aitken"), doc="implicit relaxation"),
     Key("omega", F, 0.35, "-", **POS, max=1.0, doc="(initial) relaxation factor mu of Eq. (3)"),
-    Key("tolerance_N", F, 100.0, "N", **POS, doc="implicit convergence tolerance on coupling forces"),
+    Key("tolerance_N", F, 100.0, "N", **POS,
+        doc="implicit convergence tolerance on each iterated force, max |x_tilde - x|"),
+    Key("tolerance_Nm", F, 100.0, "N m", **POS,
+        doc="implicit convergence tolerance on each iterated torque (the DEM reaction torque), max |x_tilde - x|"),
+    Key("iterate", list, None, "-", item_type=str, nullable=True,
+        doc="implicit: the coupled inputs to iterate on, by name (contact_force_N, dem_reaction_N, "
+            "dem_reaction_torque_Nm); null: the DEM reaction (force and torque) in a DEM scene, else the vehicle's "
+            "contact force. The set used is recorded in the results (coupling/iterated)"),
     Key("max_iterations", int, 20, "-", min=1, max=1000, doc="implicit iteration limit per step"),
     Key("contact_jacobian", bool, True, "-", doc="vehicle scenes: pass the Hertz tangent stiffness with the contact "
                                                  "force so the track integrates the contact spring implicitly "

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.coupling import Exchange
+from ..core.exchange import Exchange
 from ..errors import ConfigError, Problem
 from ..links.fdm_anchors import FdmZone
 from ..links.fdm_sleeper_bottom import SleeperBottom

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.coupling import Exchange
+from ..core.exchange import Exchange
 from ..models.loads import MovingLoads
 from ..models.track.participant import LATERAL_JACOBIAN
 

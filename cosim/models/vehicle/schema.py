@@ -23,6 +23,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from cosim.config.schema import Key, Section
+from cosim.config.units import unit_of
 from cosim.errors import ConfigError, Problem
 
 from .params import VehicleParams, read_vehicle_mapping, validate_params
@@ -38,18 +39,9 @@ IRREGULARITY_SECTION = Section("irregularity", doc="Track irregularity seen by t
     Key("csv_file", str, "", nullable=True, doc="measured irregularity CSV (source = csv)"),
 ))
 
-def _unit(name: str) -> str:
-    for suffix, unit in (("_kg_m2", "kg m^2"), ("_kg", "kg"), ("_N_s_m", "N s/m"), ("_N_m_rad", "N m/rad"),
-                         ("_N_m", "N/m"), ("_m_N23", "m/N^(2/3)"), ("_rad_m", "rad/m"), ("_rad", "rad"),
-                         ("_Pa", "Pa"), ("_m", "m")):
-        if name.endswith(suffix):
-            return unit
-    return "-"
-
-
 #: optional overrides of single parameters of the vehicle file (all numbers, SI, unit in the name)
 PARAMETER_OVERRIDES = Section("parameters", optional=True, doc="overrides of single vehicle parameters", keys=tuple(
-    Key(f.name, float, None, unit=_unit(f.name), nullable=True, doc="override (see configs/vehicles/*.yaml)")
+    Key(f.name, float, None, unit=unit_of(f.name), nullable=True, doc="override (see configs/vehicles/*.yaml)")
     for f in fields(VehicleParams)))
 
 VEHICLE_SECTION = Section("vehicle", doc="38-DOF high-speed coach", keys=(
