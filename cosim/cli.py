@@ -82,7 +82,7 @@ def _resumed_scene(results, config, out, overrides):
     """The scene recorded in ``results`` (checked like a scene file), refusing extra scene arguments."""
     from .config.yamlread import parse_yaml
     from .io.checkpoint import resume_problems
-    from .io.outpath import is_results_file
+    from .io.outpath import is_results_file, recorded_scene
     from .scene.load import scene_from_dict
 
     given = [("CONFIG", config), ("--set", list(overrides) or None), ("--out", out)]
@@ -90,10 +90,7 @@ def _resumed_scene(results, config, out, overrides):
                            "same file (start a new run to change the scene)") for k, v in given if v])
     if not is_results_file(results):
         raise ConfigError([Problem("--resume", results, "a cosim results file (HDF5 with a recorded config)")])
-    import h5py
-
-    with h5py.File(results, "r") as f:
-        text, source = f.attrs["config_yaml"], str(f.attrs.get("config_source", results))
+    text, source, _ = recorded_scene(results)
     if not isinstance(text, str):
         raise ConfigError([Problem("--resume", results, "a results file whose config_yaml attribute is text")])
     problems = resume_problems(results)

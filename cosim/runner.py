@@ -16,6 +16,7 @@ import numpy as np
 from .config.units import unit_of
 from .errors import ConfigError, Problem, StabilityError
 from .io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
+from .io.outpath import recorded_scene
 from .io.progress import Progress
 from .io.provenance import metadata
 from .io.recorder import Recorder
@@ -212,12 +213,11 @@ class Simulation:
 
 def is_complete(path, scene) -> bool:
     """True if ``path`` holds a complete run of exactly this resolved scene."""
-    import h5py
     import yaml
 
     try:
-        with h5py.File(path, "r") as f:
-            return f.attrs.get("status") == "complete" and yaml.safe_load(f.attrs["config_yaml"]) == scene.resolved
+        text, _, status = recorded_scene(path)
+        return status == "complete" and yaml.safe_load(text) == scene.resolved
     except (OSError, KeyError):
         return False
 

@@ -9,11 +9,7 @@ are cited in ``configs/moving_load.yaml``.
 
 from __future__ import annotations
 
-from .schema import Key, ListOf, Section
-
-F = float
-POS = {"min": 0.0, "min_open": True}
-NONNEG = {"min": 0.0}
+from .schema import NONNEG, POS, F, Key, ListOf, Section
 
 RAIL = Section("rail", (
     Key("model", str, "euler", choices=("euler", "timoshenko"), doc="beam theory for rail bending"),

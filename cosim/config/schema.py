@@ -13,6 +13,11 @@ from typing import Any
 
 REQUIRED = object()  #: sentinel: the key has no default
 
+#: shorthands of the schema fragments: ``Key("kz_N_m", F, 6.0e7, "N/m", **POS)``
+F = float
+POS = {"min": 0.0, "min_open": True}  #: > 0
+NONNEG = {"min": 0.0}  #: >= 0
+
 
 @dataclass(frozen=True)
 class Key:

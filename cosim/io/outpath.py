@@ -29,6 +29,22 @@ def is_results_file(path) -> bool:
         return False
 
 
+def recorded_scene(path) -> tuple[object, str, str | None]:
+    """What a results file recorded of its run: ``(config_yaml, config_source, status)``.
+
+    Raises
+    ------
+    OSError
+        If ``path`` is not a readable HDF5 file.
+    KeyError
+        If it has no recorded config.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return f.attrs["config_yaml"], str(f.attrs.get("config_source", path)), f.attrs.get("status")
+
+
 def out_problems(out, scene_file=None) -> list[Problem]:
     """Why ``out`` cannot receive the results of a new run (``[]`` if it can)."""
     out = Path(out)

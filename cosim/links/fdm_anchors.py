@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.participant import Participant
+from ..numerics.substeps import n_substeps
 from .fdm_sleeper_bottom import DEM_KINEMATICS, patch_operator
 
 
@@ -96,7 +97,7 @@ class FdmZone(Participant):
     def _advance(self, dt_s):
         total = np.zeros(self.n)
         for body, entries in self.parts:
-            n_sub = max(1, int(np.ceil(dt_s / body.solver.stable_dt - 1e-9)))
+            n_sub = n_substeps(dt_s, body.solver.stable_dt)
             h = dt_s / n_sub
             for _ in range(n_sub):
                 w, vw = self._body_ends(body, entries)

@@ -65,8 +65,7 @@ def make_source(scene) -> Source:
         return Source(loads, loads.contact_rails, loads.lateral, to_track, False)
     from ..models.vehicle.builder import build_vehicle
 
-    lo, hi = 0.5 * cfg.track.sleeper_spacing_m, (scene.n_sleepers - 0.5) * cfg.track.sleeper_spacing_m
-    veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", track_length_m=hi - lo)
+    veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", checked=True)
     back = [Exchange("track", k, "source", k) for k in RAIL_STATE]
     declared = (CONTACT_JACOBIAN + (LATERAL_JACOBIAN if cfg.coupling.lateral_jacobian else ())
                 if cfg.coupling.contact_jacobian else ())

@@ -9,7 +9,6 @@ group's boundary particles. The master process never loads LIGGGHTS.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ import numpy as np
 
 from ...core.participant import Participant
 from ...errors import ParticipantError
+from ...numerics.substeps import n_substeps
 from .bed import default_cache_dir
 from .client import DemClient
 from .params import DemProxyParams
@@ -167,7 +167,7 @@ class DemParticipant(Participant):
         return send
 
     def _advance(self, dt_s: float) -> None:
-        n = max(1, math.ceil(dt_s / self.dem_dt_s * (1 - 1e-12)))
+        n = n_substeps(dt_s, self.dem_dt_s)
         self.last_substeps = n
         send = self._kinematics(dt_s)
         res, arrays = self._req("step", {"n_steps": n, "dt_s": dt_s / n}, send)

@@ -10,12 +10,9 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from ...config.schema import Key, Section
+from ...config.schema import POS, F, Key, Section
 from ...errors import ConfigError, Problem
 from .params import MAX_RANKS, BedParams, DemProxyParams, paper_bed, smoke_bed
-
-F = float
-POS = {"min": 0.0, "min_open": True}
 
 DEM_SECTION = Section("dem", optional=True, doc="LIGGGHTS ballast under the ballast: dem sleeper", keys=(
     Key("bed", str, "smoke", choices=("smoke", "paper"), doc="bed preset"),

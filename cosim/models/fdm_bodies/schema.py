@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-from ...config.schema import Key, ListOf, Section
-
-F = float
-POS = {"min": 0.0, "min_open": True}
+from ...config.schema import POS, F, Key, ListOf, Section
 
 LAYER = Section("layer", (
     Key("thickness_m", F, unit="m", doc="layer thickness (the last layer extends to the bottom)", **POS),

@@ -30,12 +30,13 @@ def build_irregularity(irr: Mapping | None):
 
 
 def build_vehicle(data: Mapping, speed_kmh: float, irregularity=None, name: str = "vehicle",
-                  track_length_m: float | None = None):
+                  track_length_m: float | None = None, checked: bool = False):
     """Validate a ``vehicle`` section and build the :class:`VehicleParticipant` running at ``speed_kmh``.
 
-    ``irregularity`` overrides the section's own irregularity when given.
+    ``irregularity`` overrides the section's own irregularity when given. ``checked``: the section is a
+    resolved scene's, validated with the scene (:mod:`cosim.scene.checks`), and is not validated again.
     """
-    problems = validate_vehicle_section(data, track_length_m)
+    problems = [] if checked else validate_vehicle_section(data, track_length_m)
     if problems:
         raise ConfigError(problems)
     data = with_defaults(VEHICLE_SECTION, data)

@@ -36,8 +36,10 @@ from collections.abc import Mapping
 import numpy as np
 
 from cosim.core.participant import Participant
+from cosim.numerics.substeps import n_substeps
 
 from . import dynamics as dyn
+from .assembly import N_DOF, WHEELSETS
 from .model import VehicleModel
 
 LATERAL_TANGENT = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m")
@@ -88,7 +90,7 @@ class VehicleParticipant(Participant):
 
     input_names = INPUTS
     output_names = OUTPUTS
-    n_wheels = 8
+    n_wheels = 2 * len(WHEELSETS)
 
     def __init__(self, params, speed_kmh: float, irregularity=None, x_lead0_m: float = 0.0, geometry=None,
                  saturation: bool = True, subcycle: bool = True, name: str = "vehicle"):
@@ -96,10 +98,10 @@ class VehicleParticipant(Participant):
         self.params = params
         self.model = VehicleModel(params, speed_kmh / 3.6, irregularity, geometry, saturation, x_lead0_m)
         self.subcycle = subcycle
-        self._rail = {k: np.zeros(8) for k in INPUTS}
+        self._rail = {k: np.zeros(self.n_wheels) for k in INPUTS}
         self.q = self.model.nominal_state()
-        self.v = np.zeros(38)
-        self.a_prev = np.zeros(38)
+        self.v = np.zeros(N_DOF)
+        self.a_prev = np.zeros(N_DOF)
         self._cache = None
         self._h_limit = None
 
@@ -123,7 +125,7 @@ class VehicleParticipant(Participant):
 
     def static_wheel_loads_N(self) -> np.ndarray:
         """Design static wheel loads, weight / 8 each (symmetric coach), N, shape (8,)."""
-        return np.full(8, self.params.static_wheel_load_N)
+        return np.full(self.n_wheels, self.params.static_wheel_load_N)
 
     def contact_x_m(self, t_s: float | None = None) -> np.ndarray:
         """Contact positions (8,) at time ``t_s`` (default: now), m."""
@@ -132,14 +134,14 @@ class VehicleParticipant(Participant):
     # --------------------------------------------------------------- hooks
     def _set_inputs(self, inputs: Mapping) -> None:
         for k, val in inputs.items():
-            arr = np.asarray(val, dtype=float).reshape(8)
+            arr = np.asarray(val, dtype=float).reshape(self.n_wheels)
             if not np.array_equal(arr, self._rail[k]):
                 self._rail[k] = arr.copy()
                 self._cache = None
 
     def _initialize(self) -> None:
         self.q = dyn.static_equilibrium(self.model, self.t_s, self._rail)
-        self.v = np.zeros(38)
+        self.v = np.zeros(N_DOF)
         self._cache = None
         self.a_prev = self._evaluate()[0]
         self._h_limit = None
@@ -152,7 +154,7 @@ class VehicleParticipant(Participant):
         return self._cache
 
     def _advance(self, dt_s: float) -> None:
-        n = max(1, int(np.ceil(dt_s / self.stable_substep_dt_s - 1e-9))) if self.subcycle else 1
+        n = n_substeps(dt_s, self.stable_substep_dt_s) if self.subcycle else 1
         h = dt_s / n
         t = self.t_s
         self.model.set_time_grid(h, t)
@@ -182,7 +184,7 @@ class VehicleParticipant(Participant):
                 c["tangent"] = self.model.lateral_tangent(*state)
             return c["tangent"]
 
-        on_wheel = np.stack([c["fx"], c["fy"], c["fz"]], axis=-1).reshape(8, 3)
+        on_wheel = np.stack([c["fx"], c["fy"], c["fz"]], axis=-1).reshape(self.n_wheels, 3)
         xb = self.params.half_bogie_distance_m
         az = acc[2] - np.array([0.0, xb, -xb]) * acc[4]
         ay = acc[1] + np.array([0.0, xb, -xb]) * acc[5]
@@ -191,9 +193,9 @@ class VehicleParticipant(Participant):
             "contact_force_N": -on_wheel,
             "wheel_load_N": on_wheel[:, 2].copy(),
             "lateral_force_N": -on_wheel[:, 1],
-            "creep_force_N": np.stack([c["fx"], c["f_lat"]], axis=-1).reshape(8, 2),
+            "creep_force_N": np.stack([c["fx"], c["f_lat"]], axis=-1).reshape(self.n_wheels, 2),
             "carbody_acc_m_s2": np.stack([az, ay], axis=1),
-            "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
+            "wheelset_y_m": self.q[list(WHEELSETS)].copy(),
             "contact_stiffness_N_m": c["k_z"].copy(),
             "contact_reference_z_m": self._rail["rail_z_m"].copy(),
             "contact_reference_y_m": self._rail["rail_y_m"].copy(),
