@@ -252,7 +252,8 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
         if ckpt is None:
             rec.record(sim.row(None))
         else:
-            restore(sim, ckpt)
+            restore(sim.participants, ckpt)
+            sim.scheme.steps = ckpt["scheme_steps"]
             k0 = ckpt["step"]
         n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
         ck_every = cfg.outputs.checkpoint_every_steps
@@ -267,7 +268,8 @@ def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSumm
                 if micro is not None:
                     micro.update()
                 if ck_every and k % ck_every == 0:
-                    write_checkpoint(sim, rec, k, micro.done if micro else 0)
+                    write_checkpoint(sim.participants, rec, k, {"scheme_steps": sim.scheme.steps,
+                                                                "micro_done": micro.done if micro else 0})
                 bar.update()
         status = "complete"
         measures = sim.measures(rec)

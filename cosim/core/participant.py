@@ -121,6 +121,18 @@ class Participant(ABC):
         self.t_s, self.step, inner = state
         self._restore_state(inner)
 
+    def export_state(self, state: Any, folder) -> Any:
+        """``state`` (from :meth:`save_state`) as a checkpoint in ``folder`` keeps it.
+
+        A state that names files copies them into ``folder`` and names them relative to it, so that the
+        checkpoint is one movable unit; the default returns ``state`` as it is.
+        """
+        return state
+
+    def import_state(self, state: Any, folder) -> Any:
+        """The inverse of :meth:`export_state` for a checkpoint read from ``folder``."""
+        return state
+
     def cache_state(self) -> Any:
         """Caches whose content depends on the run's history (``None`` if there are none).
 

@@ -3,8 +3,10 @@
 Every ``outputs.checkpoint_every_steps`` master steps the runner flushes the
 results and writes ``<results>.ckpt/``: ``state.json`` + ``state.npz`` (every
 participant's ``save_state()``, the step, the objects and lengths of the
-results file; see :mod:`cosim.io.statefile`: JSON and raw arrays, no pickle) and,
-for a DEM scene, ``dem.restart`` (the worker's LIGGGHTS restart file).
+results file; see :mod:`cosim.io.statefile`: JSON and raw arrays, no pickle) and
+whatever files a participant's state names, which it copies in itself
+(:meth:`~cosim.core.participant.Participant.export_state`: the DEM proxy's
+``dem.restart``, the worker's LIGGGHTS restart file).
 
 A checkpoint is one unit: it is written to ``<results>.ckpt.new/`` and renamed
 into place, so a crash keeps the previous checkpoint whole. Paths inside are
@@ -27,7 +29,6 @@ from ..errors import ConfigError, CosimError, DiskFullError, Problem
 from .statefile import load_tree, save_tree
 
 FORMAT = 1
-DEM_RESTART = "dem.restart"
 
 
 def checkpoint_dir(out_path) -> Path:
@@ -52,8 +53,18 @@ def _objects(f: h5py.File) -> tuple[dict[str, int], list[str]]:
     return lengths, names
 
 
-def write_checkpoint(sim, rec, step: int, micro_done: int) -> None:
+def write_checkpoint(participants, rec, step: int, extra: dict) -> None:
     """Write the coupled state after master step ``step`` as one unit (a crash keeps the previous one).
+
+    Parameters
+    ----------
+    participants : list of Participant
+        Each exports its own state into the checkpoint folder.
+    rec : Recorder
+        The results file (flushed; its datasets' lengths are recorded).
+    step : int
+    extra : dict
+        Plain values the runner keeps with the checkpoint (``scheme_steps``, ``micro_done``).
 
     Raises
     ------
@@ -66,20 +77,11 @@ def write_checkpoint(sim, rec, step: int, micro_done: int) -> None:
     shutil.rmtree(new, ignore_errors=True)
     try:
         new.mkdir(parents=True)
-        states = {}
-        for p in sim.participants:
-            state = p.save_state()
-            if p is sim.dem:
-                t, n, inner = state
-                shutil.copyfile(inner["path"], new / DEM_RESTART)
-                state = (t, n, {**inner, "path": DEM_RESTART})
-            states[p.name] = state
+        states = {p.name: p.export_state(p.save_state(), new) for p in participants}
         lengths, names = _objects(rec.file)
-        caches = {p.name: p.cache_state() for p in sim.participants}
-        save_tree({"format": FORMAT, "step": step, "lengths": lengths, "objects": names, "states": states,
-                   "caches": caches,
-                   "micro_done": micro_done, "scheme_steps": sim.scheme.steps,
-                   "dem": None if sim.dem is None else sim.dem.name}, new / "state")
+        caches = {p.name: p.cache_state() for p in participants}
+        save_tree({**extra, "format": FORMAT, "step": step, "lengths": lengths, "objects": names, "states": states,
+                   "caches": caches}, new / "state")
         _swap(new, final)
     except OSError as exc:
         shutil.rmtree(new, ignore_errors=True)
@@ -128,7 +130,7 @@ def resume_problems(out_path) -> list[Problem]:
 
 
 def read_checkpoint(out_path) -> dict:
-    """The last checkpoint of a results file, the DEM restart path made absolute.
+    """The last checkpoint of a results file (``folder``: where it was read from).
 
     Raises
     ------
@@ -143,17 +145,14 @@ def read_checkpoint(out_path) -> dict:
         ckpt = load_tree(d / "state")
         if ckpt.get("format") != FORMAT:
             raise ValueError(f"format {ckpt.get('format')!r}, expected {FORMAT}")
-        if ckpt["dem"] is not None:
-            inner = ckpt["states"][ckpt["dem"]][2]
-            inner["path"] = str((d / inner["path"]).resolve())
+        ckpt["folder"] = str(d)
     except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
         raise ConfigError([Problem("--resume", str(d), f"a readable cosim checkpoint ({exc})")]) from None
     return ckpt
 
 
-def restore(sim, ckpt: dict) -> None:
-    """Put every participant back into its checkpointed state."""
-    for p in sim.participants:
-        p.restore_state(ckpt["states"][p.name])
+def restore(participants, ckpt: dict) -> None:
+    """Put every participant back into its checkpointed state (each imports what it exported)."""
+    for p in participants:
+        p.restore_state(p.import_state(ckpt["states"][p.name], Path(ckpt["folder"])))
         p.restore_cache(ckpt["caches"][p.name])
-    sim.scheme.steps = ckpt["scheme_steps"]

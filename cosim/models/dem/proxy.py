@@ -9,6 +9,7 @@ group's boundary particles. The master process never loads LIGGGHTS.
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -205,6 +206,18 @@ class DemParticipant(Participant):
                 "rotation": self._rotation.copy(), "tare": np.concatenate([self.tare_force_N, self.tare_torque_Nm,
                                                                            self.tare_base_N]),
                 "outputs": self._get_outputs(), "inputs": {k: v.copy() for k, v in self._inputs.items()}}
+
+    def export_state(self, state: Any, folder) -> Any:
+        """Copy the worker's restart file of ``state`` into ``folder`` as ``<name>.restart``."""
+        t, n, inner = state
+        name = f"{self.name}.restart"
+        shutil.copyfile(inner["path"], Path(folder) / name)
+        return (t, n, {**inner, "path": name})
+
+    def import_state(self, state: Any, folder) -> Any:
+        """``state`` with its restart file's path made absolute under ``folder``."""
+        t, n, inner = state
+        return (t, n, {**inner, "path": str((Path(folder) / inner["path"]).resolve())})
 
     def _restore_state(self, state: Any) -> None:
         if self._saves - state["serial"] >= self.params.keep_checkpoints:
