@@ -32,7 +32,7 @@ from .models.track.participant import TrackParticipant
 from .models.track.probes import TrackProbes
 from .scene.coupling import choose_iterated, make_scheme
 from .scene.fdm import make_fdm
-from .scene.source import VEHICLE_CHANNELS, make_source, settle
+from .scene.source import make_source, settle
 
 
 @dataclass
@@ -120,12 +120,6 @@ class Simulation:
         rec.channel("load/x_m", (n,), "m", "position of each load / wheel contact along the track")
         rec.write("load/rail", self.contact_rails, "-", "rail of each contact (0 left, 1 right)")
         rec.channel("load/wheel_load_N", (n,), "N", "vertical wheel-rail force, compression +")
-        if self.is_vehicle:
-            out = self.source.get_outputs()
-            for name, (units, desc) in VEHICLE_CHANNELS.items():
-                rec.channel(f"vehicle/{name}", np.shape(out[name]), units, desc)
-        else:
-            rec.write("load/offset_m", self.source.offsets_m, "m", "distance behind the leading load")
         for name, units, desc in self.probes.channels():
             rec.channel(f"observe/{name}", (len(self.probes.names),), units, desc)
         if self.probes.names:
@@ -136,24 +130,14 @@ class Simulation:
             rec.write("snapshots/x_m", self.track.layout.node_x_m, "m", "rail node positions")
             rec.channel("snapshots/time_s", (), "s", "time of each snapshot")
             rec.channel("snapshots/rail_z_m", (2, nn), "m", "vertical deflection of both rails (left, right)")
-        if self.dem is not None:
-            rec.channel("dem/reaction_change_N", (3,), "N", "ballast force on the DEM sleeper minus its seated "
-                                                            "value (mean over the step)")
-            rec.channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
-                                                                    "seated value")
+        if self.dem is not None:  # the link's kinematics owner (track or FDM sleeper) moves the DEM sleeper
             rec.channel("dem/sleeper_displacement_m", (3,), "m", "DEM sleeper displacement from static equilibrium")
-            rec.channel("dem/base_load_change_N", (), "N", "particles' push on the bed's (fixed) base minus its "
-                                                          "seated value: the change of the bed's load on the subgrade")
-        if self.fdm is not None:
-            n = len(self.track.anchors)
-            rec.channel("fdm/anchor_z_m", (n,), "m", "FDM body displacement where the track is anchored (up +)")
-            rec.channel("fdm/anchor_force_N", (n,), "N", "anchor spring force on the FDM body, mean over the step")
-            rec.write("fdm/anchor_kind", np.array([k for k, _, _ in self.track.anchors.labels], dtype="S"), "-",
-                      "seat (FDM sleeper rail seat), bottom (FDM sleeper bottom, one side) or subgrade (patch)")
-            rec.write("fdm/anchor_sleeper", np.array([j for _, j, _ in self.track.anchors.labels]), "-",
-                      "track sleeper index of each anchor")
-            rec.write("fdm/anchor_side", np.array([r for _, _, r in self.track.anchors.labels]), "-",
-                      "rail / side of each anchor (0 left, 1 right)")
+        for p in self.participants:  # what each participant declares of its own
+            for ch in p.record_channels():
+                if ch.value is None:
+                    rec.channel(ch.name, ch.shape, ch.units, ch.doc)
+                else:
+                    rec.write(ch.name, ch.value, ch.units, ch.doc)
         if self.scene.cfg.coupling.scheme == "implicit":
             rec.channel("coupling/iterations", (), "-", "coupling iterations per step", dtype=np.int32)
             rec.channel("coupling/residual", (), "-", "largest final residual per step, each iterated quantity in "
@@ -168,18 +152,11 @@ class Simulation:
         """One row of every time-history channel."""
         out = self.source.get_outputs()
         row = {"time_s": self.track.t_s, "load/x_m": out["contact_x_m"], "load/wheel_load_N": out["wheel_load_N"]}
-        if self.is_vehicle:
-            row.update({f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS})
         row.update({f"observe/{k}": v for k, v in self.probes.sample().items()})
-        fo = self.fdm.get_outputs() if self.fdm is not None else None
-        if fo is not None:
-            row["fdm/anchor_z_m"], row["fdm/anchor_force_N"] = fo["anchor_z_m"], fo["anchor_force_N"]
+        for p in self.participants:
+            row.update(p.record_row())
         if self.dem is not None:
-            d = self.dem.get_outputs()
-            row["dem/reaction_change_N"] = d["reaction_change_N"]
-            row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
-            row["dem/base_load_change_N"] = float(d["base_load_change_N"][0])
-            owner = fo if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
+            owner = self.fdm.get_outputs() if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
             row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
         if self.scene.cfg.coupling.scheme == "implicit":
             row["coupling/iterations"] = 0 if info is None else info.iterations
@@ -206,9 +183,8 @@ class Simulation:
         return {**m, "table": table}
 
     def snapshot(self) -> dict:
-        V = self.track.integrators["vertical"]
-        w = V.u[self.track.vertical.rail_dofs[:, :, 0]]
-        return {"snapshots/time_s": self.track.t_s, "snapshots/rail_z_m": w}
+        """One row of the snapshot channels: the whole rail deflection."""
+        return {"snapshots/time_s": self.track.t_s, "snapshots/rail_z_m": self.track.rail_node_z_m()}
 
 
 def is_complete(path, scene) -> bool:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,28 @@ import numpy as np
 from ..errors import CosimError, NonFiniteError, ParticipantError, StabilityError
 
 CREATED, RUNNING, FAILED, FINISHED = "created", "running", "failed", "finished"
+
+
+@dataclass(frozen=True)
+class Channel:
+    """A time history a participant records: one row of ``shape`` per recorded step.
+
+    Attributes
+    ----------
+    name : str
+        Dataset path in the results (``dem/reaction_change_N``).
+    shape : tuple
+        Shape of one row.
+    units, doc : str
+    value : object, optional
+        Given: a constant written once (``shape`` is then ignored), not a time history.
+    """
+
+    name: str
+    shape: tuple
+    units: str
+    doc: str = ""
+    value: Any = None
 
 
 class Participant(ABC):
@@ -120,6 +143,17 @@ class Participant(ABC):
         """Go back to a snapshot taken by :meth:`save_state`."""
         self.t_s, self.step, inner = state
         self._restore_state(inner)
+
+    def record_channels(self) -> list[Channel]:
+        """What this participant records in the results: time histories and constants (default: nothing).
+
+        Called once, after construction; :meth:`record_row` fills the time histories.
+        """
+        return []
+
+    def record_row(self) -> dict[str, Any]:
+        """One row of every time-history channel of :meth:`record_channels` (``name -> value``)."""
+        return {}
 
     def export_state(self, state: Any, folder) -> Any:
         """``state`` (from :meth:`save_state`) as a checkpoint in ``folder`` keeps it.

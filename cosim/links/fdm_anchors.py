@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.participant import Participant
+from ..core.participant import Channel, Participant
 from ..numerics.substeps import n_substeps
 from .fdm_sleeper_bottom import DEM_KINEMATICS, patch_operator
 
@@ -51,6 +51,7 @@ class FdmZone(Participant):
         self.bottom = bottom
         self.k, self.c = anchors.k_N_m, anchors.c_Ns_m
         self.n = len(anchors)
+        self.labels = list(anchors.labels)
         ks = {j: i for i, j in enumerate(fdm_sleepers)}
         kp = {j: i for i, j in enumerate(fdm_subgrade)}
         side = np.stack([np.where(strip_y_m > 1e-9, 1.0, np.where(strip_y_m < -1e-9, 0.0, 0.5)),
@@ -77,6 +78,22 @@ class FdmZone(Participant):
         self.u, self.v = np.zeros(self.n), np.zeros(self.n)
         self.mean_force = np.zeros(self.n)
         self.substeps = 0
+
+    def record_channels(self) -> list[Channel]:
+        """The FDM ends of the anchors, every step, and what each anchor is (constants)."""
+        n, labels = self.n, self.labels
+        return [Channel("fdm/anchor_z_m", (n,), "m", "FDM body displacement where the track is anchored (up +)"),
+                Channel("fdm/anchor_force_N", (n,), "N", "anchor spring force on the FDM body, mean over the step"),
+                Channel("fdm/anchor_kind", (), "-", "seat (FDM sleeper rail seat), bottom (FDM sleeper bottom, one "
+                        "side) or subgrade (patch)", value=np.array([k for k, _, _ in labels], dtype="S")),
+                Channel("fdm/anchor_sleeper", (), "-", "track sleeper index of each anchor",
+                        value=np.array([j for _, j, _ in labels])),
+                Channel("fdm/anchor_side", (), "-", "rail / side of each anchor (0 left, 1 right)",
+                        value=np.array([r for _, _, r in labels]))]
+
+    def record_row(self) -> dict:
+        fo = self.get_outputs()
+        return {"fdm/anchor_z_m": fo["anchor_z_m"], "fdm/anchor_force_N": fo["anchor_force_N"]}
 
     def _set_inputs(self, inputs):
         if "anchor_u_m" in inputs:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.participant import Participant
+from ..core.participant import Channel, Participant
 
 
 class MovingLoads(Participant):
@@ -44,6 +44,10 @@ class MovingLoads(Participant):
     def position_m(self) -> np.ndarray:
         """Current contact positions."""
         return self.x_start_m + self.speed_m_s * self.t_s - self.offsets_m
+
+    def record_channels(self) -> list[Channel]:
+        """The loads' offsets (a constant)."""
+        return [Channel("load/offset_m", (), "m", "distance behind the leading load", value=self.offsets_m)]
 
     def _advance(self, dt_s):
         pass  # position follows from t_s, which the base class advances

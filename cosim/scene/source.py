@@ -33,16 +33,6 @@ VEHICLE_TRACK_LAGGED_DT_MAX_S = 4.0e-5
 #: Largest master step with the contact Jacobian (the default), measured (docs/vehicle.md).
 VEHICLE_TRACK_DT_MAX_S = 1.0e-4
 
-#: vehicle channels recorded per step: output name -> (units, description)
-VEHICLE_CHANNELS = {
-    "lateral_force_N": ("N", "lateral wheel-rail force of each wheel on its rail, left +"),
-    "creep_force_N": ("N", "longitudinal and lateral creep force on each wheel (contact plane)"),
-    "carbody_acc_m_s2": ("m/s^2", "car-body acceleration [centre, above bogie 0, above bogie 1] x "
-                                  "[vertical, lateral]"),
-    "wheelset_y_m": ("m", "lateral displacement of each wheelset, left +"),
-}
-
-
 @dataclass
 class Source:
     """The loading participant and how it connects to the track."""

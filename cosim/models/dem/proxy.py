@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ...core.participant import Participant
+from ...core.participant import Channel, Participant
 from ...errors import ParticipantError
 from ...numerics.substeps import n_substeps
 from .bed import default_cache_dir
@@ -206,6 +206,22 @@ class DemParticipant(Participant):
                 "rotation": self._rotation.copy(), "tare": np.concatenate([self.tare_force_N, self.tare_torque_Nm,
                                                                            self.tare_base_N]),
                 "outputs": self._get_outputs(), "inputs": {k: v.copy() for k, v in self._inputs.items()}}
+
+    def record_channels(self) -> list[Channel]:
+        """The ballast reaction on the DEM sleeper and the bed's load on its base, every step."""
+        return [Channel("dem/reaction_change_N", (3,), "N", "ballast force on the DEM sleeper minus its seated "
+                                                             "value (mean over the step)"),
+                Channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
+                                                                     "seated value"),
+                Channel("dem/base_load_change_N", (), "N",
+                        "particles' push on the bed's (fixed) base minus its seated value: the change of the bed's "
+                        "load on the subgrade")]
+
+    def record_row(self) -> dict:
+        d = self.get_outputs()
+        return {"dem/reaction_change_N": d["reaction_change_N"],
+                "dem/reaction_torque_change_Nm": d["reaction_torque_change_Nm"],
+                "dem/base_load_change_N": float(d["base_load_change_N"][0])}
 
     def export_state(self, state: Any, folder) -> Any:
         """Copy the worker's restart file of ``state`` into ``folder`` as ``<name>.restart``."""

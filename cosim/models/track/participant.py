@@ -268,6 +268,10 @@ class TrackParticipant(Participant):
                                  + a.c_Ns_m * (out["anchor_v_m_s"] - self._inputs["anchor_vz_m_s"]))
         return out
 
+    def rail_node_z_m(self) -> np.ndarray:
+        """Vertical deflection of both rails at every rail node, (2, n_nodes) (left, right), m."""
+        return self.integrators["vertical"].u[self.vertical.rail_dofs[:, :, 0]]
+
     def dem_sleeper_kinematics(self) -> dict:
         """Displacement, velocity, rotation and angular velocity of the DEM-supported sleepers, (n_dem, 3)."""
         n = len(self.dem_sleepers)

@@ -35,7 +35,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from cosim.core.participant import Participant
+from cosim.core.participant import Channel, Participant
 from cosim.numerics.substeps import n_substeps
 
 from . import dynamics as dyn
@@ -62,6 +62,16 @@ class _Outputs(dict):
             raise KeyError(key)
         self.update(zip(LATERAL_TANGENT, (t.copy() for t in self._tangent()), strict=True))
         return self[key]
+
+
+#: vehicle channels recorded per step: output name -> (units, description)
+VEHICLE_CHANNELS = {
+    "lateral_force_N": ("N", "lateral wheel-rail force of each wheel on its rail, left +"),
+    "creep_force_N": ("N", "longitudinal and lateral creep force on each wheel (contact plane)"),
+    "carbody_acc_m_s2": ("m/s^2", "car-body acceleration [centre, above bogie 0, above bogie 1] x "
+                                  "[vertical, lateral]"),
+    "wheelset_y_m": ("m", "lateral displacement of each wheelset, left +"),
+}
 
 
 class VehicleParticipant(Participant):
@@ -130,6 +140,15 @@ class VehicleParticipant(Participant):
     def contact_x_m(self, t_s: float | None = None) -> np.ndarray:
         """Contact positions (8,) at time ``t_s`` (default: now), m."""
         return np.repeat(self.model.contact_x_m(self.t_s if t_s is None else t_s), 2)
+
+    def record_channels(self) -> list[Channel]:
+        """``vehicle/<output>`` of :data:`VEHICLE_CHANNELS`, every step."""
+        out = self.get_outputs()
+        return [Channel(f"vehicle/{k}", np.shape(out[k]), u, d) for k, (u, d) in VEHICLE_CHANNELS.items()]
+
+    def record_row(self) -> dict:
+        out = self.get_outputs()
+        return {f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS}
 
     # --------------------------------------------------------------- hooks
     def _set_inputs(self, inputs: Mapping) -> None:
