@@ -41,9 +41,9 @@ def main() -> None:
               help="do nothing if OUT already holds a complete run of the same resolved scene")
 def run(config, out, overrides, quiet, skip_complete, resume):
     """Run the scene CONFIG and write an HDF5 results file (or continue one with --resume RESULTS)."""
-    from .runner import is_complete
-    from .runner import run as run_scene
     from .scene.load import load_scene
+    from .scene.simulation import is_complete
+    from .scene.simulation import run as run_scene
 
     try:
         if resume:
@@ -107,8 +107,8 @@ def _resumed_scene(results, config, out, overrides):
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="override a key (repeatable)")
 def validate(config, overrides):
     """Check the scene CONFIG without running it."""
-    from .runner import Simulation
     from .scene.load import load_scene
+    from .scene.simulation import Simulation
 
     try:
         scene = load_scene(config, list(overrides))

@@ -73,7 +73,7 @@ def test_run_off_the_rails_and_wheels_behind_start():
 
 
 def test_explicit_step_above_limit_refused_with_limit():
-    from cosim.runner import Simulation
+    from cosim.scene.simulation import Simulation
 
     s = scene(integrator={"method": "zhai"})
     with pytest.raises(ConfigError) as exc:

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from cosim.errors import ConfigError
-from cosim.runner import Simulation
 from cosim.scene.load import scene_from_dict
+from cosim.scene.simulation import Simulation
 
 BASE = {
     "speed_kmh": 36.0, "dt_s": 1e-4, "duration_s": 0.3, "seed": 1,

@@ -37,7 +37,7 @@ def room(module: str) -> str:
     parts = module.split(".")
     if module in ("cosim", "cosim.errors"):
         return "errors"
-    if module in ("cosim.runner", "cosim.cli"):
+    if module in ("cosim.scene.simulation", "cosim.cli"):
         return "run"
     return parts[1]
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from cosim.errors import ConfigError
-from cosim.runner import Simulation, run
 from cosim.scene.load import load_scene
+from cosim.scene.simulation import Simulation, run
 from helpers import fit_order
 
 SHORT = ["vehicle.irregularity.source=none", "duration_s=0.06"]

@@ -13,14 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .config.units import unit_of
-from .errors import ConfigError, Problem, StabilityError
-from .io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
-from .io.outpath import recorded_scene
-from .io.progress import Progress
-from .io.provenance import metadata
-from .io.recorder import Recorder
-from .links.rail_fastener_sleeper import (
+from ..config.units import unit_of
+from ..errors import ConfigError, Problem, StabilityError
+from ..io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
+from ..io.outpath import recorded_scene
+from ..io.progress import Progress
+from ..io.provenance import metadata
+from ..io.recorder import Recorder
+from ..links.rail_fastener_sleeper import (
     MicroRecorder,
     dead_load_N,
     kinematics_source,
@@ -28,11 +28,11 @@ from .links.rail_fastener_sleeper import (
     make_dem,
     record_bed,
 )
-from .models.track.participant import TrackParticipant
-from .models.track.probes import TrackProbes
-from .scene.coupling import choose_iterated, make_scheme
-from .scene.fdm import make_fdm
-from .scene.source import make_source, settle
+from ..models.track.participant import TrackParticipant
+from ..models.track.probes import TrackProbes
+from .coupling import choose_iterated, make_scheme
+from .fdm import make_fdm
+from .source import make_source, settle
 
 
 @dataclass
@@ -169,7 +169,7 @@ class Simulation:
         """Derived per-run measures of a vehicle run, written to ``measures/``; ``{}`` for moving loads."""
         if not self.is_vehicle:
             return {}
-        from .models.vehicle.measures import run_measures, summary_table
+        from ..models.vehicle.measures import run_measures, summary_table
 
         rec.flush()
         f = rec.file
