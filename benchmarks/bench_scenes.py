@@ -12,8 +12,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENES = [

@@ -18,8 +18,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 

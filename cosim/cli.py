@@ -41,9 +41,9 @@ def main() -> None:
               help="do nothing if OUT already holds a complete run of the same resolved scene")
 def run(config, out, overrides, quiet, skip_complete, resume):
     """Run the scene CONFIG and write an HDF5 results file (or continue one with --resume RESULTS)."""
+    from .run import is_complete
+    from .run import run as run_scene
     from .scene.load import load_scene
-    from .scene.simulation import is_complete
-    from .scene.simulation import run as run_scene
 
     try:
         if resume:

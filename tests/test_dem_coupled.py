@@ -18,8 +18,8 @@ from cosim.core.coupling import Exchange, ExplicitScheme
 from cosim.models.loads import MovingLoads
 from cosim.models.track.participant import TrackParticipant
 from cosim.models.track.probes import TrackProbes
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 from doubles.lumped_ballast import LumpedBallastParticipant
 from helpers import SOFT_SMOKE, cli_sets, liggghts_available
 

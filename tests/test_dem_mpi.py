@@ -19,8 +19,8 @@ import pytest
 
 from cosim.errors import ConfigError, DemWorkerError
 from cosim.models.dem.client import DemClient
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 from helpers import SOFT_SMOKE, liggghts_available
 
 SMOKE = "configs/smoke.yaml"

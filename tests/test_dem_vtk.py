@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from cosim.models.dem.micro import write_contacts_vtk
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 from helpers import SOFT_SMOKE, liggghts_available
 
 

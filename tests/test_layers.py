@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "cosim"
 
 #: room -> the rooms it may import (itself included); the layers run errors/config/io <- core <- numerics
-#: <- models <- links <- scene <- run (runner, cli)
+#: <- models <- links <- scene <- run (run, cli)
 ALLOWED = {
     "errors": {"errors"},
     "config": {"errors", "config"},
@@ -37,7 +37,7 @@ def room(module: str) -> str:
     parts = module.split(".")
     if module in ("cosim", "cosim.errors"):
         return "errors"
-    if module in ("cosim.scene.simulation", "cosim.cli"):
+    if module in ("cosim.run", "cosim.cli"):
         return "run"
     return parts[1]
 

@@ -10,8 +10,8 @@ import h5py
 import numpy as np
 import yaml
 
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import run
 
 SHORT = ["track.zones[0].sleepers=30", "track.zones[1].sleepers=10", "track.zones[2].sleepers=20",
          "track.length_m=36", "loads.start_x_m=21", "run_length_m=2", "outputs.observe[0].x_m=22",

@@ -6,8 +6,9 @@ import h5py
 import pytest
 
 from cosim.errors import ConfigError
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import Simulation, run
+from cosim.scene.simulation import Simulation
 
 VEHICLE = "configs/vehicle_track.yaml"
 SHORT = ["duration_s=0.002", "outputs.observe=[]"]

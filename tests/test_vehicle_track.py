@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from cosim.errors import ConfigError
+from cosim.run import run
 from cosim.scene.load import load_scene
-from cosim.scene.simulation import Simulation, run
+from cosim.scene.simulation import Simulation
 from helpers import fit_order
 
 SHORT = ["vehicle.irregularity.source=none", "duration_s=0.06"]

@@ -155,6 +155,13 @@ class Participant(ABC):
         """One row of every time-history channel of :meth:`record_channels` (``name -> value``)."""
         return {}
 
+    def run_measures(self, results, record_dt_s: float) -> tuple[dict, str]:
+        """Derived per-run measures from the recorded ``results`` (an open HDF5 file) and a summary table.
+
+        ``record_dt_s`` is the time between recorded rows. Default: none, ``({}, "")``.
+        """
+        return {}, ""
+
     def export_state(self, state: Any, folder) -> Any:
         """``state`` (from :meth:`save_state`) as a checkpoint in ``folder`` keeps it.
 

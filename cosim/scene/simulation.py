@@ -1,54 +1,24 @@
-"""Build a simulation from a scene and run it, recording to HDF5.
+"""The composition root: a scene's participants, their wiring and the channels of their interfaces.
 
 Only what the scene names is built: the lateral track subsystem only when
 something loads it laterally, a DEM worker only when a zone has
-``ballast: dem``, and only the requested outputs are recorded.
+``ballast: dem``, and only the requested outputs are recorded. The time loop
+is :func:`cosim.run.run`.
 """
 
 from __future__ import annotations
-
-import time
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from ..config.units import unit_of
 from ..errors import ConfigError, Problem, StabilityError
-from ..io.checkpoint import clear_checkpoint, read_checkpoint, restore, write_checkpoint
-from ..io.outpath import recorded_scene
-from ..io.progress import Progress
-from ..io.provenance import metadata
 from ..io.recorder import Recorder
-from ..links.rail_fastener_sleeper import (
-    MicroRecorder,
-    dead_load_N,
-    kinematics_source,
-    lumped_support_N_m,
-    make_dem,
-    record_bed,
-)
+from ..links.rail_fastener_sleeper import dead_load_N, kinematics_source, lumped_support_N_m, make_dem
 from ..models.track.participant import TrackParticipant
 from ..models.track.probes import TrackProbes
 from .coupling import choose_iterated, make_scheme
 from .fdm import make_fdm
 from .source import make_source, settle
-
-
-@dataclass
-class RunSummary:
-    """What a finished run reports."""
-
-    steps: int
-    simulated_s: float
-    wall_s: float
-    path: str
-    measures: dict = field(default_factory=dict)
-    notes: list = field(default_factory=list)
-
-    @property
-    def wall_per_simulated_s(self) -> float:
-        return self.wall_s / self.simulated_s if self.simulated_s else float("nan")
 
 
 class Simulation:
@@ -165,101 +135,6 @@ class Simulation:
                 row[f"coupling/residual_{ex.input}"] = 0.0 if info is None else info.residuals[n]
         return row
 
-    def measures(self, rec: Recorder) -> dict:
-        """Derived per-run measures of a vehicle run, written to ``measures/``; ``{}`` for moving loads."""
-        if not self.is_vehicle:
-            return {}
-        from ..models.vehicle.measures import run_measures, summary_table
-
-        rec.flush()
-        f = rec.file
-        every = self.scene.cfg.outputs.record_every_steps
-        m = run_measures(f["load/wheel_load_N"][:], f["vehicle/lateral_force_N"][:],
-                         f["vehicle/carbody_acc_m_s2"][:], self.scene.cfg.dt_s * every,
-                         self.source.static_wheel_loads_N())
-        _write_measures(rec, m)
-        table = summary_table(m)
-        rec.set_attrs("measures", {"summary_table": table})
-        return {**m, "table": table}
-
     def snapshot(self) -> dict:
         """One row of the snapshot channels: the whole rail deflection."""
         return {"snapshots/time_s": self.track.t_s, "snapshots/rail_z_m": self.track.rail_node_z_m()}
-
-
-def is_complete(path, scene) -> bool:
-    """True if ``path`` holds a complete run of exactly this resolved scene."""
-    import yaml
-
-    try:
-        text, _, status = recorded_scene(path)
-        return status == "complete" and yaml.safe_load(text) == scene.resolved
-    except (OSError, KeyError):
-        return False
-
-
-def run(scene, out_path, progress: bool = True, resume: bool = False) -> RunSummary:
-    """Run ``scene`` and write results to ``out_path`` (or continue it from its checkpoint if ``resume``).
-
-    Setup errors (:class:`ConfigError`) are raised before the file is
-    created. If a step fails, everything recorded so far is flushed and the
-    file's ``status`` attribute says ``failed``.
-    """
-    sim = Simulation(scene, run_dir=Path(str(out_path) + ".dem"))
-    cfg = scene.cfg
-    ckpt = read_checkpoint(out_path) if resume else None
-    if ckpt is None:
-        clear_checkpoint(out_path)
-        rec = Recorder(out_path, metadata(scene), flush_every=cfg.outputs.flush_every_steps)
-    else:
-        rec = Recorder.reopen(out_path, ckpt["lengths"], ckpt["objects"], flush_every=cfg.outputs.flush_every_steps)
-    t_wall = time.perf_counter()
-    status = "failed"
-    try:
-        if ckpt is None:
-            sim.declare(rec)
-            rec.flush()  # the declared layout is on disk before a long set-up (DEM bed preparation)
-        if sim.dem is not None:
-            sim.dem.show_progress = progress  # the bed preparation's bar
-        sim.initialize()
-        notes = [record_bed(sim.dem, rec)] if sim.dem is not None else []
-        micro = MicroRecorder(sim.dem, rec) if sim.dem is not None else None
-        k0 = 0
-        if ckpt is None:
-            rec.record(sim.row(None))
-        else:
-            restore(sim.participants, ckpt)
-            sim.scheme.steps = ckpt["scheme_steps"]
-            k0 = ckpt["step"]
-        n_steps, snap, every = scene.n_steps, cfg.outputs.snapshot_every_steps, cfg.outputs.record_every_steps
-        ck_every = cfg.outputs.checkpoint_every_steps
-        with Progress(n_steps - k0, cfg.dt_s, enabled=progress) as bar:
-            for k in range(k0 + 1, n_steps + 1):
-                rec.step = k
-                info = sim.scheme.step(cfg.dt_s)
-                if k % every == 0:
-                    rec.record(sim.row(info))
-                if snap and k % snap == 0:
-                    rec.record(sim.snapshot(), count=False)
-                if micro is not None:
-                    micro.update()
-                if ck_every and k % ck_every == 0:
-                    write_checkpoint(sim.participants, rec, k, {"scheme_steps": sim.scheme.steps,
-                                                                "micro_done": micro.done if micro else 0})
-                bar.update()
-        status = "complete"
-        measures = sim.measures(rec)
-    finally:
-        wall = time.perf_counter() - t_wall
-        rec.set_attrs("/", {"wall_s": wall, "steps_done": sim.track.step})
-        rec.close(status)
-        sim.scheme.finalize()
-    return RunSummary(sim.track.step, sim.track.t_s, wall, str(out_path), measures, notes)
-
-
-def _write_measures(rec: Recorder, m: dict, prefix: str = "measures") -> None:
-    for k, v in m.items():
-        if isinstance(v, dict):
-            _write_measures(rec, v, f"{prefix}/{k}")
-            continue
-        rec.write(f"{prefix}/{k}", v, unit_of(k))

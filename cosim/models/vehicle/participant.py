@@ -150,6 +150,14 @@ class VehicleParticipant(Participant):
         out = self.get_outputs()
         return {f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS}
 
+    def run_measures(self, results, record_dt_s: float) -> tuple[dict, str]:
+        """Wheel-load, lateral-force, derailment and ride measures of the run (:mod:`.measures`)."""
+        from .measures import run_measures, summary_table
+
+        m = run_measures(results["load/wheel_load_N"][:], results["vehicle/lateral_force_N"][:],
+                         results["vehicle/carbody_acc_m_s2"][:], record_dt_s, self.static_wheel_loads_N())
+        return m, summary_table(m)
+
     # --------------------------------------------------------------- hooks
     def _set_inputs(self, inputs: Mapping) -> None:
         for k, val in inputs.items():
