@@ -43,6 +43,18 @@ def _track_length(r):
     return []
 
 
+def per_sleeper(zones, attribute: str) -> list:
+    """Per-sleeper value of a zone attribute (``sleeper``, ``ballast``, ``subgrade``), left to right.
+
+    ``zones``: the resolved zones (mappings) or the frozen ones (attributes).
+    """
+    out: list = []
+    for z in zones:
+        value, n = (z[attribute], z["sleepers"]) if isinstance(z, dict) else (getattr(z, attribute), z.sleepers)
+        out += [value] * n
+    return out
+
+
 def rail_extent(r: dict) -> tuple[float, float]:
     """First and last rail seat position of a resolved scene, m (the loads' range along the rails)."""
     a = r["track"]["sleeper_spacing_m"]

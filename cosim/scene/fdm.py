@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config.checks import per_sleeper
 from ..core.exchange import Exchange
 from ..errors import ConfigError, Problem
 from ..links.fdm_anchors import FdmZone
@@ -17,8 +18,7 @@ from ..links.fdm_sleeper_bottom import SleeperBottom
 def fdm_problems(r: dict) -> list[Problem]:
     """Scene-level FDM checks: contiguous subgrade zone that fits under the track, valid bodies."""
     zones = r["track"]["zones"]
-    sub = [k for z in zones for k in [z["subgrade"]] * z["sleepers"]]
-    slp = [k for z in zones for k in [z["sleeper"]] * z["sleepers"]]
+    sub, slp = per_sleeper(zones, "subgrade"), per_sleeper(zones, "sleeper")
     if "fdm" not in sub and "fdm" not in slp:
         return []
     out = []
@@ -41,8 +41,7 @@ def fdm_problems(r: dict) -> list[Problem]:
 
 def _bodies_kwargs(r: dict):
     zones = r["track"]["zones"]
-    slp = [k for z in zones for k in [z["sleeper"]] * z["sleepers"]]
-    sub = [k for z in zones for k in [z["subgrade"]] * z["sleepers"]]
+    sub, slp = per_sleeper(zones, "subgrade"), per_sleeper(zones, "sleeper")
     a = r["track"]["sleeper_spacing_m"]
     s, g = r["fdm"]["sleeper"], r["fdm"]["subgrade"]
     n_fdm = slp.count("fdm")

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..config.checks import consistency_problems
+from ..config.checks import consistency_problems, per_sleeper
 from ..config.overrides import apply_overrides
 from ..config.validate import freeze, resolve
 from ..config.yamlread import read_yaml
@@ -63,10 +63,7 @@ class Scene:
 
     def zone_of_sleeper(self, attribute: str) -> list[str]:
         """Per-sleeper value of a zone attribute (``sleeper``, ``ballast`` or ``subgrade``)."""
-        out: list[str] = []
-        for z in self.cfg.track.zones:
-            out += [getattr(z, attribute)] * z.sleepers
-        return out
+        return per_sleeper(self.cfg.track.zones, attribute)
 
 
 def scene_from_dict(raw: dict, overrides: list[str] = (), source: str = "<dict>") -> Scene:
