@@ -92,6 +92,7 @@ class FdmZone(Participant):
                         value=np.array([r for _, _, r in labels]))]
 
     def record_row(self) -> dict:
+        """This step's row of ``fdm/anchor_z_m`` and ``fdm/anchor_force_N``."""
         fo = self.get_outputs()
         return {"fdm/anchor_z_m": fo["anchor_z_m"], "fdm/anchor_force_N": fo["anchor_force_N"]}
 

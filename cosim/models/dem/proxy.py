@@ -218,6 +218,7 @@ class DemParticipant(Participant):
                         "load on the subgrade")]
 
     def record_row(self) -> dict:
+        """This step's row of the ``dem/*`` channels (the reaction changes, the base load change)."""
         d = self.get_outputs()
         return {"dem/reaction_change_N": d["reaction_change_N"],
                 "dem/reaction_torque_change_Nm": d["reaction_torque_change_Nm"],

@@ -147,6 +147,7 @@ class VehicleParticipant(Participant):
         return [Channel(f"vehicle/{k}", np.shape(out[k]), u, d) for k, (u, d) in VEHICLE_CHANNELS.items()]
 
     def record_row(self) -> dict:
+        """This step's row of the ``vehicle/*`` channels."""
         out = self.get_outputs()
         return {f"vehicle/{k}": out[k] for k in VEHICLE_CHANNELS}
 
