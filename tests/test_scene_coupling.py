@@ -35,3 +35,18 @@ def test_explicit_scene_has_no_coupling_channels(tmp_path):
     run(load_scene(VEHICLE, SHORT), out, progress=False)
     with h5py.File(out) as f:
         assert "coupling" not in f
+
+
+def test_dem_scene_wiring_is_checked_before_the_bed(monkeypatch, tmp_path):
+    # A misspelt exchange in a DEM scene is a ConfigError when the scheme is built (every one listed), before
+    # the worker is started or a bed prepared (Simulation builds; only initialize() starts the worker).
+    import cosim.links.rail_fastener_sleeper as rfs
+
+    monkeypatch.setattr(rfs, "TO_DEM", [("dem_sleeper_velocity_m_s", "sleeper_velocty_m_s"),
+                                        ("dem_sleeper_omega_rad_s", "sleeper_omega_rad_s"),
+                                        ("dem_sleeper_displacment_m", "sleeper_displacement_m")])
+    with pytest.raises(ConfigError) as exc:
+        Simulation(load_scene("configs/smoke.yaml"), run_dir=tmp_path / "dem")
+    keys = [p.key for p in exc.value.problems]
+    assert len(keys) == 2 and any("sleeper_velocty_m_s" in k for k in keys) and any("displacment" in k for k in keys)
+    assert not (tmp_path / "dem").exists()
