@@ -67,6 +67,8 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=3)
     ap.add_argument("--cache", default=None)
     ap.add_argument("--csv", default=None)
+    ap.add_argument("--service-cycles", type=int, default=0,
+                    help="cycles seated -> service load -> seated before the big one (secant of each reported)")
     a = ap.parse_args()
     bed = smoke_bed() if a.bed == "smoke" else paper_bed()
     if a.youngs_Pa is not None:
@@ -79,6 +81,7 @@ def main() -> None:
     t0 = time.perf_counter()
     p.initialize()
     t1 = time.perf_counter()
+    service = [curve(p, a.service_kN * 1e3, a.rate_mm_s * 1e-3) for _ in range(a.service_cycles)]
     rows = curve(p, a.peak_kN * 1e3, a.rate_mm_s * 1e-3)
     t2 = time.perf_counter()
     p.finalize()
@@ -96,6 +99,9 @@ def main() -> None:
     print(f"| peak settlement at {a.peak_kN:.0f} kN | {rows[:, 0].max() * 1e3:.3f} mm |")
     print(f"| residual settlement after unloading (reaction {rows[-1, 1] / 1e3:.2f} kN) | "
           f"{rows[np.argmin(np.abs(rows[len(rows) // 2:, 1])) + len(rows) // 2, 0] * 1e3:.3f} mm |")
+    for i, r in enumerate(service):
+        print(f"| service cycle {i + 1}: secant to {a.service_kN:.0f} kN, residual settlement | "
+              f"{secant(r, a.service_kN * 1e3) / 1e6:.1f} MN/m, {r[-1, 0] * 1e3:.3f} mm |")
     print(f"| secant stiffness of the bed, seated to {a.service_kN:.0f} kN | {k / 1e6:.1f} MN/m |")
     print(f"| lumped ballast springs of one sleeper (2 x 240 MN/m) | {k_ballast / 1e6:.0f} MN/m |")
     print(f"| bed + lumped subgrade in series (2 x 65 MN/m) | {k_bed_sub / 1e6:.1f} MN/m |")

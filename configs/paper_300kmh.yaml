@@ -2,8 +2,10 @@
 # the CRH380A-type coach at 300 km/h on German low-interference irregularities, DEM ballast under the 10th
 # sleeper of the core zone (sleeper index 59), lumped elsewhere. Paper bed: special-grade 22.4-63 mm grading,
 # granite modulus, the full cross-section with crib and shoulders (~29k spheres, ~2 t; prepared once, then
-# cached), the sleeper consolidated (3 cycles to 60 kN) and seated under the track's static load. The
-# particle-mass block coupling (Eq. 4) stays off: on this bed it loosens it over the run (docs/dem.md). Speed sweep:
+# cached), the sleeper consolidated (3 cycles to 60 kN) and seated under the track's static load, its base on
+# the subgrade springs, the particle-mass block coupling (Eq. 4) on. The lumped ballast springs are calibrated
+# from the bed (docs/dem.md, "The bed under load"), so that a lumped sleeper and the DEM sleeper stand on the
+# same support. Speed sweep:
 #   make sweep SCENE=configs/paper_300kmh.yaml SPEEDS="250 275 300 325 350"
 title: paper scene - coach over DEM ballast under core sleeper 10, 300 km/h
 seed: 1
@@ -12,6 +14,9 @@ dt_s: 1.0e-4                 # vs 2.5e-5 s over 12 m: wheel load max/min/std -0.
 run_length_m: 47.25          # the paper's effective running length
 track:
   sleeper_spacing_m: 0.6
+  # calibrated from the paper bed: secant 90.8 MN/m per sleeper, seated to 50 kN (bench_bed_stiffness.py),
+  # = 2 x 45 MN/m (Zhai's 240 MN/m per side is 5 times stiffer than this sphere bed)
+  ballast: {kz_N_m: 4.5e7}
   length_m: 132.0
   zones:
     - {name: left_transition, sleepers: 50}
@@ -25,7 +30,7 @@ vehicle:
   irregularity: {source: spectrum, spectrum: german_low, wavelength_min_m: 1.0, wavelength_max_m: 80.0, seed: 1}
 dem:
   bed: paper
-  block_coupling: false      # Eq. (4): measured to loosen the stiff bed (coordination 3.8 -> 2.5-2.9), docs/dem.md
+  block_coupling: true       # Eq. (4), on the groups' own displacement; the base on the subgrade (dem.base)
   micro_every_steps: 400     # every 40 ms at dt 1e-4 s
 coupling: {scheme: explicit}
 outputs:

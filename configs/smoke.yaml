@@ -8,6 +8,8 @@ dt_s: 1.0e-4
 duration_s: 0.06
 track:
   sleeper_spacing_m: 0.6
+  # calibrated from the smoke bed: secant 62 MN/m per sleeper, seated to 40 kN (bench_bed_stiffness.py)
+  ballast: {kz_N_m: 3.1e7}
   length_m: 12.0
   zones:
     - {name: left, sleepers: 9}

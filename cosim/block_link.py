@@ -52,7 +52,7 @@ class BlockLink(Participant):
         Normal damping correction of Eq. (4) (paper: 1.14).
     """
 
-    input_names = ("group_centroid_m", "group_velocity_m_s", "block_z_m", "block_vz_m_s")
+    input_names = ("group_centroid_m", "group_velocity_m_s", "block_z_m", "block_vz_m_s", "group_displacement_m")
     output_names = ("boundary_force_N", "block_force_N")
 
     def __init__(self, n_groups: int, shear_k_N_m: float, shear_c_Ns_m: float, d_b_m: float,
@@ -64,12 +64,15 @@ class BlockLink(Participant):
         self.kn, self.cn, self.beta_p = normal_k_N_m, normal_c_Ns_m, beta_3p
         self._in: dict[str, np.ndarray] = {}
         self._c0 = None
+        self._zb0 = None
 
     def _set_inputs(self, inputs):
         for k, v in inputs.items():
             self._in[k] = np.array(v, dtype=float)
         if self._c0 is None and "group_centroid_m" in inputs:
             self._c0 = self._in["group_centroid_m"].copy()  # the seated bed: zero relative displacement
+        if self._zb0 is None and "block_z_m" in inputs:
+            self._zb0 = self._in["block_z_m"].copy()  # the blocks' static deflection: also zero
 
     def _advance(self, dt_s):
         pass  # forces follow from the inputs
@@ -78,16 +81,18 @@ class BlockLink(Participant):
         if self._c0 is None:
             return {"boundary_force_N": np.zeros((self.n_groups, 3)), "block_force_N": np.zeros((1, 2, 2))}
         c, v = self._in["group_centroid_m"], self._in["group_velocity_m_s"]
-        zb = np.asarray(self._in["block_z_m"]).reshape(2, 2)  # (side, previous/next)
+        zb = np.asarray(self._in["block_z_m"] - self._zb0).reshape(2, 2)  # (side, previous/next), from static
         vb = np.asarray(self._in["block_vz_m_s"]).reshape(2, 2)
         side = np.where(c[:, 1] >= 0.0, 0, 1)  # left rail side: y > 0
         n_side = np.bincount(side, minlength=2).clip(min=1)
         ks = self.kw / (n_side[side] * self.d_b**2)  # per group, so that D_b^2 K_s = k_w / n_side
         cs = self.cw / (n_side[side] * self.d_b**2)
-        dz = c[:, 2] - self._c0[:, 2]
+        # the groups' own displacement (regrouping-proof, from the DEM) if given, else the centroid's
+        u = self._in["group_displacement_m"] if "group_displacement_m" in self._in else c - self._c0
+        dz = u[:, 2]
         group_f = np.zeros((len(c), 3))
         d2 = self.d_b**2
-        group_f[:, 0] = eq4_group_force(c[:, 0] - self._c0[:, 0], 0.0, v[:, 0], 0.0, self.kn / d2, 0.0,
+        group_f[:, 0] = eq4_group_force(u[:, 0], 0.0, v[:, 0], 0.0, self.kn / d2, 0.0,
                                         self.cn / d2, 0.0, self.d_b, beta_3p=self.beta_p)[:, 0]
         block_f = np.zeros((2, 2))
         for k in range(2):  # previous and next neighbour block
@@ -98,10 +103,13 @@ class BlockLink(Participant):
         return {"boundary_force_N": group_f, "block_force_N": block_f[None]}
 
     def _save_state(self):
-        return None
+        if self._c0 is None:
+            return None
+        return {"c0": self._c0.copy(), "zb0": self._zb0.copy()}  # the references (a resumed run keeps them)
 
     def _restore_state(self, state):
-        pass
+        if state is not None:
+            self._c0, self._zb0 = np.asarray(state["c0"], float).copy(), np.asarray(state["zb0"], float).copy()
 
 
 def artificial_boundary(shear_modulus_Pa: float, poisson: float, density_kg_m3: float, area_m2: float,

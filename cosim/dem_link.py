@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .base_link import BedBase
 from .block_link import BlockLink, artificial_boundary
 from .coupling import Exchange
 
@@ -31,8 +32,8 @@ MICRO_UNITS = {"speed_mean_m_s": "m/s", "speed_max_m_s": "m/s", "speed_max_over_
 
 
 def make_dem(scene, run_dir: str | Path):
-    """DEM participants ([proxy, block link]), their exchanges and the iterated ones; ``([], [], [])`` if no
-    zone needs DEM."""
+    """DEM participants ([bed base,] proxy[, block link]), their exchanges and the iterated ones; ``([], [], [])``
+    if no zone needs DEM."""
     if "dem" not in scene.zone_of_sleeper("ballast"):
         return [], [], []
     from .dem.proxy import DemParticipant
@@ -45,6 +46,10 @@ def make_dem(scene, run_dir: str | Path):
     ex = [Exchange(sleeper, a, "dem", b) for a, b in TO_DEM]
     back = [Exchange("dem", a, sleeper, b) for a, b in FROM_DEM]
     parts = [dem]
+    if scene.cfg.dem.base == "subgrade":  # the base moves first: the bed gets the end-of-step target
+        parts.insert(0, bed_base(scene.cfg))
+        ex += [Exchange("base", "base_z_m", "dem", "base_displacement_m"),
+               Exchange("dem", "base_load_change_N", "base", "base_load_N")]
     if scene.cfg.dem.block_coupling:
         bal = scene.cfg.track.ballast
         d, bed = scene.cfg.dem, params.bed
@@ -53,12 +58,19 @@ def make_dem(scene, run_dir: str | Path):
         parts.append(BlockLink(params.n_groups, bal.shear_k_N_m, bal.shear_c_Ns_m, 2 * bed.max_radius_m,
                                d.beta_3s, normal_k_N_m=kn, normal_c_Ns_m=cn, beta_3p=d.beta_3p))
         ex += [Exchange("dem", "group_centroid_m", "blocks", "group_centroid_m"),
+               Exchange("dem", "group_displacement_m", "blocks", "group_displacement_m"),
                Exchange("dem", "group_velocity_m_s", "blocks", "group_velocity_m_s"),
                Exchange("track", "dem_neighbour_block_z_m", "blocks", "block_z_m"),
                Exchange("track", "dem_neighbour_block_vz_m_s", "blocks", "block_vz_m_s"),
                Exchange("blocks", "boundary_force_N", "dem", "boundary_force_N"),
                Exchange("blocks", "block_force_N", "track", "dem_block_force_N")]
     return parts, ex + back, back
+
+
+def bed_base(cfg):
+    """The subgrade under the DEM bed's base: both sides' lumped subgrade springs and ``dem.base_mass_kg``."""
+    sg = cfg.track.subgrade
+    return BedBase(1, cfg.dem.base_mass_kg, 2 * sg.kz_N_m, 2 * sg.cz_Ns_m, cfg.dt_s)
 
 
 def static_support_N_m(track_cfg) -> float:

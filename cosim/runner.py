@@ -66,7 +66,8 @@ class Simulation:
         self.exchanges = list(src.exchanges)
         iterated = list(src.iterated or [])
         dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
-        self.dem = dem_parts[0] if dem_parts else None
+        self.dem = next((p for p in dem_parts if p.name == "dem"), None)
+        self.base = next((p for p in dem_parts if p.name == "base"), None)
         if dem_parts:
             self.track.dem_static_k_N_m = lumped_support_N_m(scene, int(self.track.dem_sleepers[0])) \
                 if len(self.track.dem_sleepers) else 0.0
@@ -82,7 +83,8 @@ class Simulation:
             self.participants += fdm_parts
         self.exchanges += fdm_ex
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=iterated,
-                                  init_order=[p.name for p in dem_parts + fdm_parts])
+                                  init_order=[p.name for p in dem_parts + fdm_parts if p is not self.base]
+                                  + ([self.base.name] if self.base is not None else []))  # the base reads the bed
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
 
@@ -131,8 +133,10 @@ class Simulation:
             rec.channel("dem/reaction_torque_change_Nm", (3,), "N m", "ballast torque on the DEM sleeper minus its "
                                                                     "seated value")
             rec.channel("dem/sleeper_displacement_m", (3,), "m", "DEM sleeper displacement from static equilibrium")
-            rec.channel("dem/base_load_change_N", (), "N", "particles' push on the bed's (fixed) base minus its "
+            rec.channel("dem/base_load_change_N", (), "N", "particles' push on the bed's base minus its "
                                                           "seated value: the change of the bed's load on the subgrade")
+            if self.base is not None:
+                rec.channel("dem/base_z_m", (), "m", "displacement of the bed's base (the subgrade top under it, up +)")
         if self.fdm is not None:
             n = len(self.track.anchors)
             rec.channel("fdm/anchor_z_m", (n,), "m", "FDM body displacement where the track is anchored (up +)")
@@ -162,6 +166,8 @@ class Simulation:
             row["dem/reaction_change_N"] = d["reaction_change_N"]
             row["dem/reaction_torque_change_Nm"] = d["reaction_torque_change_Nm"]
             row["dem/base_load_change_N"] = float(d["base_load_change_N"][0])
+            if self.base is not None:
+                row["dem/base_z_m"] = float(self.base.get_outputs()["base_z_m"][0])
             owner = fo if self.fdm_moves_dem else self.track.dem_sleeper_kinematics()
             row["dem/sleeper_displacement_m"] = owner["dem_sleeper_displacement_m"][0]
         if self.scene.cfg.coupling.scheme == "implicit":

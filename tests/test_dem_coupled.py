@@ -44,9 +44,12 @@ def test_smoke_scene_complete_with_micro_outputs(smoke):
         for k in ("micro/sliding_fraction", "micro/coordination_number", "micro/speed_max_over_mean",
                   "micro/settlement_m", "micro/sliding_hist", "dem/reaction_change_N"):
             assert k in f and "units" in f[k].attrs
-        # 6 micro records (every 100 steps); coordination of a dense sphere bed: 3.5-6
+        # 6 micro records (every 100 steps); coordination of a frictional sphere bed with free surfaces (rattlers
+        # counted): 3-6. Seated 3.7-3.8; it dips to ~3.4 when the base rebounds behind the axle (the subgrade
+        # springs back faster than the bed follows); a loosened bed (the block coupling of recipe 5 on
+        # group centroids) fell to 2.4-2.7.
         cn = f["micro/coordination_number"][:]
-        assert len(cn) == 6 and np.all((cn > 3.5) & (cn < 6))
+        assert len(cn) == 6 and np.all((cn > 3.0) & (cn < 6)) and cn[0] > 3.5
         # the wheel passes over the DEM sleeper: it moves down and the ballast pushes back harder
         d = f["dem/sleeper_displacement_m"][:, 2]
         F = f["dem/reaction_change_N"][:, 2]

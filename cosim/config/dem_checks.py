@@ -25,10 +25,14 @@ def dem_problems(r: dict) -> list[Problem]:
     if n_dem > 1:
         out.append(Problem("track.zones", f"{n_dem} sleepers with ballast: dem",
                            "at most one DEM-supported sleeper per scene in this build (a zone of 1 sleeper)"))
+    d = r.get("dem")
     for i, z in enumerate(zones):
         if z["ballast"] == "dem" and z["sleeper"] == "fdm":
             out += _fdm_on_dem(r, i)
-    d = r.get("dem")
+        if z["ballast"] == "dem" and z.get("subgrade") == "fdm" and d and d.get("base") == "subgrade":
+            out.append(Problem(f"track.zones[{i}].subgrade", "fdm",
+                               "lumped under a DEM bed with dem.base: subgrade (the base rests on the lumped "
+                               "subgrade springs; on an FDM subgrade set dem.base: fixed)"))
     if n_dem and d:
         out += _connect(d)
         try:

@@ -84,7 +84,10 @@ class DemParticipant(Participant):
     ``sleeper_displacement_m`` (3,) (from the seated centre) and ``sleeper_rotation_rad`` (3,)
     (small-angle rotation vector) at the END of the step: when given, the mesh moves over the step
     with the velocity/spin that reaches them exactly (no drift), and the velocity inputs are not
-    used for that step. (1, 3) inputs are accepted for every (3,) input. Outputs: ``reaction_force_N`` (3,) and
+    used for that step. (1, 3) inputs are accepted for every (3,) input. ``base_displacement_m`` (1,), optional:
+    the vertical displacement of the bed's base (and slopes) at the end of the step, from the seated state (the
+    subgrade top, :class:`~cosim.base_link.BedBase`); the base stays where it is if it is never given.
+    Outputs: ``reaction_force_N`` (3,) and
     ``reaction_torque_Nm`` (3,) (ballast on sleeper, mean over the last step, torque
     about the sleeper reference point), ``sleeper_position_m`` (3,) (moved reference
     point = sleeper centroid), ``group_centroid_m``, ``group_velocity_m_s``,
@@ -92,13 +95,14 @@ class DemParticipant(Participant):
     """
 
     input_names = ("sleeper_velocity_m_s", "sleeper_omega_rad_s", "boundary_force_N",
-                   "sleeper_displacement_m", "sleeper_rotation_rad")
+                   "sleeper_displacement_m", "sleeper_rotation_rad", "base_displacement_m")
     output_names = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m",
                     "group_centroid_m", "group_velocity_m_s", "group_acceleration_m_s2",
-                    "base_force_N", "reaction_change_N", "reaction_torque_change_Nm", "base_load_change_N")
+                    "base_force_N", "reaction_change_N", "reaction_torque_change_Nm", "base_load_change_N",
+                    "group_displacement_m")
     #: the outputs the worker measures (the rest follow from them and the tare)
     MEASURED = ("reaction_force_N", "reaction_torque_Nm", "sleeper_position_m", "group_centroid_m",
-                "group_velocity_m_s", "group_acceleration_m_s2", "base_force_N")
+                "group_velocity_m_s", "group_acceleration_m_s2", "base_force_N", "group_displacement_m")
     #: DEM steps at rest used to measure the seated reaction (the tare)
     TARE_STEPS = 50
 
@@ -120,6 +124,7 @@ class DemParticipant(Participant):
         self._targets: dict[str, np.ndarray] = {}
         self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = np.zeros(3), np.zeros(3), np.zeros(3)
         self._rotation = np.zeros(3)
+        self._base_z_m = 0.0  # the base's displacement from the seated state
         self._outputs: dict[str, np.ndarray] = {}
         self._dem_time_s = 0.0
         self._saves = 0
@@ -162,7 +167,8 @@ class DemParticipant(Participant):
         c = np.array(self.bed_meta["sleeper_center_m"])
         self.group_mass_kg, self.group_count = arrays["group_mass_kg"], arrays["group_count"]
         self._outputs = {"reaction_force_N": np.zeros(3), "reaction_torque_Nm": np.zeros(3),
-                         "sleeper_position_m": c, **{k: arrays[k] for k in self.MEASURED[3:6]}}
+                         "sleeper_position_m": c, **{k: arrays[k] for k in self.MEASURED[3:6]},
+                         "group_displacement_m": arrays["group_displacement_m"]}
         self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = self._tare()
         self._outputs["reaction_force_N"] = self.tare_force_N.copy()
         self._outputs["reaction_torque_Nm"] = self.tare_torque_Nm.copy()
@@ -197,7 +203,7 @@ class DemParticipant(Participant):
     def _set_inputs(self, inputs) -> None:
         for k, v in inputs.items():
             arr = np.asarray(v, dtype=float)
-            want = self._inputs[k].shape if k in self._inputs else (3,)
+            want = self._inputs[k].shape if k in self._inputs else (1,) if k == "base_displacement_m" else (3,)
             if arr.shape != want and arr.size == int(np.prod(want)) and len(want) == 1:
                 arr = arr.reshape(want)
             if arr.shape != want:
@@ -216,6 +222,8 @@ class DemParticipant(Participant):
             send["sleeper_velocity_m_s"] = (target - self._outputs["sleeper_position_m"]) / dt_s
         if "sleeper_rotation_rad" in self._targets:
             send["sleeper_omega_rad_s"] = (self._targets["sleeper_rotation_rad"] - self._rotation) / dt_s
+        if "base_displacement_m" in self._targets:
+            send["base_velocity_m_s"] = (self._targets["base_displacement_m"] - self._base_z_m) / dt_s
         return send
 
     def _advance(self, dt_s: float) -> None:
@@ -225,6 +233,8 @@ class DemParticipant(Participant):
         res, arrays = self._req("step", {"n_steps": n, "dt_s": dt_s / n}, send)
         self._check_atoms(res.get("natoms"))
         self._rotation = self._rotation + send["sleeper_omega_rad_s"] * dt_s
+        if "base_velocity_m_s" in send:
+            self._base_z_m += float(send["base_velocity_m_s"][0]) * dt_s
         self._targets = {}
         self._dem_time_s = float(res["time_s"])
         self.last_run_wall_s = float(res.get("run_wall_s", 0.0))
@@ -254,8 +264,8 @@ class DemParticipant(Participant):
         path.parent.mkdir(parents=True, exist_ok=True)
         self._req("save", {"path": str(path)})
         return {"path": str(path), "serial": self._saves, "dem_time_s": self._dem_time_s,
-                "rotation": self._rotation.copy(), "tare": np.concatenate([self.tare_force_N, self.tare_torque_Nm,
-                                                                           self.tare_base_N]),
+                "rotation": self._rotation.copy(), "base_z_m": self._base_z_m,
+                "tare": np.concatenate([self.tare_force_N, self.tare_torque_Nm, self.tare_base_N]),
                 "outputs": self._get_outputs(), "inputs": {k: v.copy() for k, v in self._inputs.items()}}
 
     def _restore_state(self, state: Any) -> None:
@@ -266,6 +276,7 @@ class DemParticipant(Participant):
         self._req("restore", {"path": state["path"], "time_s": state["dem_time_s"]})
         self._dem_time_s = state["dem_time_s"]
         self._rotation = state["rotation"].copy()
+        self._base_z_m = float(state.get("base_z_m", 0.0))
         if "tare" in state:  # a resumed run measures its references from the checkpointed run's seated state
             t = np.asarray(state["tare"], float)
             self.tare_force_N, self.tare_torque_Nm, self.tare_base_N = t[:3].copy(), t[3:6].copy(), t[6:9].copy()

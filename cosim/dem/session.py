@@ -20,6 +20,9 @@ WALL_ID_COL = 9  # 1-based column of the particle ID in "wall/gran/local pos id 
 UNLOADED_STIFFNESS_FACTOR = 2.0
 #: seating: at most this many servo passes, until the force at rest is within the tolerance of the load
 SEAT_ITERATIONS, SEAT_TOLERANCE = 8, 0.04
+#: the groups' displacement leaves out stones that moved farther than this from their seated place (stones
+#: rolling off the crib top: a 0.3 kg stone falling 20 cm moves a 117 kg group's mean by 0.5 mm)
+LOOSE_STONE_M = 5.0e-3
 
 
 class CouplingSession:
@@ -53,6 +56,7 @@ class CouplingSession:
         x, m = lmp.all_atoms("x", 3), lmp.all_atoms("rmass", 1)
         self.edges = grp.equal_mass_edges(x[:, 1].copy(), m.copy(), self.n_groups)
         self.wall_mesh_id = None
+        self._set_reference()
 
     # ---------------------------------------------------------------- setup
     def _load(self, restart: Path) -> None:
@@ -120,6 +124,7 @@ class CouplingSession:
             if abs(force - force_N) < SEAT_TOLERANCE * max(abs(force_N), 1.0):
                 break
         lmp.commands(["reset_timestep 0", "run 0 pre yes post no"])
+        self._set_reference()
         c = self.reference_point()
         self.t_acc = c - self.center0
         self.seated_center = c.copy()
@@ -136,8 +141,9 @@ class CouplingSession:
         return total / n
 
     def step(self, n: int, velocity: np.ndarray, omega: np.ndarray, group_force: np.ndarray,
-             dt_s: float | None = None) -> dict:
-        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin and the group forces."""
+             dt_s: float | None = None, base_vz_m_s: float = 0.0) -> dict:
+        """Run ``n`` DEM steps (of ``dt_s`` if given) with the sleeper velocity/spin, the group forces and the
+        base's (and slopes') vertical velocity (the subgrade top's)."""
         lmp = self.lmp
         if dt_s is not None and dt_s != lmp.extract_global_float("dt"):
             if dt_s > self.bed.dt_limit_s() * (1 + 1e-12):
@@ -152,7 +158,7 @@ class CouplingSession:
         velocity = np.asarray(velocity, float)
         c_rot = self.reference_point() - self.t_acc
         v_cmd = velocity + np.cross(omega, self.center0 - c_rot)
-        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz"), (*v_cmd, *omega), strict=True):
+        for name, val in zip(("vx", "vy", "vz", "wx", "wy", "wz", "bvz"), (*v_cmd, *omega, base_vz_m_s), strict=True):
             lmp.command(f"variable cmd_{name} equal {val:.17g}")
         x = lmp.all_atoms("x", 3)
         g = grp.assign(x[:, 1], self.edges)
@@ -168,16 +174,39 @@ class CouplingSession:
         return {"reaction_force_N": mean[:3], "reaction_torque_Nm": mean[3:6], "base_force_N": mean[6:9],
                 "sleeper_position_m": self.reference_point(), **self.group_outputs()}
 
-    def group_outputs(self) -> dict[str, np.ndarray]:
-        """Group centroid/velocity/acceleration with the current (regrouped) membership."""
+    def _unwrapped(self) -> tuple[np.ndarray, np.ndarray]:
+        """Atom IDs and unwrapped positions of all atoms (the order of :meth:`Lammps.all_atoms`)."""
         lmp = self.lmp
-        x, v, f = lmp.all_atoms("x", 3), lmp.all_atoms("v", 3), lmp.all_atoms("f", 3)
-        m = lmp.all_atoms("rmass", 1)
-        g = grp.assign(x[:, 1], self.edges)
+        x = lmp.all_atoms("x", 3)
         xu = x.copy()
         if self.bed.lengthwise == "periodic":
             xu[:, 0] = grp.unwrapped_x(x, lmp.all_atoms("image", 1, np.int32), self.bed.length_m)
+        return np.asarray(lmp.all_atoms("id", 1, np.int32)).reshape(-1), xu
+
+    def _set_reference(self) -> None:
+        """Every particle's seated position (by atom ID): the zero of the groups' displacements."""
+        ids, xu = self._unwrapped()
+        self._ref = np.zeros((int(ids.max()) + 1 if len(ids) else 1, 3))
+        self._ref[ids] = xu
+
+    def group_outputs(self) -> dict[str, np.ndarray]:
+        """Group centroid/velocity/acceleration with the current (regrouped) membership, and its displacement.
+
+        ``group_displacement_m`` is the mass-weighted mean displacement of the group's particles from their
+        seated positions. A particle crossing a group edge carries its own displacement, so regrouping does
+        not make it jump (the centroid does: a 0.3 kg stone moving into a 117 kg group shifts its centroid by
+        ~0.4-0.8 mm, which the block coupling's springs turned into impulses).
+        """
+        lmp = self.lmp
+        v, f = lmp.all_atoms("v", 3), lmp.all_atoms("f", 3)
+        m = lmp.all_atoms("rmass", 1)
+        ids, xu = self._unwrapped()
+        g = grp.assign(xu[:, 1], self.edges)
         out = grp.group_stats(g, self.n_groups, m, xu, v, f)
+        d = xu - self._ref[ids]
+        skeleton = np.abs(d).max(axis=1) < LOOSE_STONE_M  # a stone that moved this far has left the skeleton
+        out["group_displacement_m"] = grp.group_stats(g, self.n_groups, m * skeleton, d, v, f)[
+            "group_centroid_m"]
         out["group_count"] = np.bincount(g, minlength=self.n_groups).astype(float)
         return out
 

@@ -166,7 +166,8 @@ class DemWorker:
         """Run ``n_steps`` with the sleeper velocity, spin and group boundary forces."""
         s = self.session
         out = s.step(int(args["n_steps"]), arrays["sleeper_velocity_m_s"], arrays["sleeper_omega_rad_s"],
-                     arrays["boundary_force_N"], args.get("dt_s"))
+                     arrays["boundary_force_N"], args.get("dt_s"),
+                     float(arrays["base_velocity_m_s"][0]) if "base_velocity_m_s" in arrays else 0.0)
         return {"time_s": s.time_s, "ntimestep": self.lmp.extract_global_int("ntimestep"),
                 "run_wall_s": s.run_wall_s, "natoms": self.lmp.get_natoms()}, out
 
