@@ -61,7 +61,8 @@ class Simulation:
                                       cfg.dt_s, cfg.integrator, lateral=src.lateral,
                                       sleeper_kind=scene.zone_of_sleeper("sleeper"),
                                       subgrade_kind=scene.zone_of_sleeper("subgrade"),
-                                      interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0))
+                                      interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0),
+                                      contact_newton=cfg.coupling.contact_newton)
         self.participants = [self.source, self.track]
         self.exchanges = list(src.exchanges)
         iterated = list(src.iterated or [])

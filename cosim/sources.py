@@ -4,8 +4,9 @@ Both are participants with the same coupling outputs (``contact_x_m``,
 ``contact_force_N``); the vehicle also takes the rail state back and, with
 ``coupling.contact_jacobian`` (default), hands the track the tangent stiffness
 of its Hertz springs so that the track integrates the contact implicitly (with
-``coupling.lateral_jacobian``, off by default, also the tangent of the lateral
-force: a creep damper and a geometric spring per wheel).
+``coupling.lateral_jacobian``, on by default where the lagged lateral
+exchange would be unstable, also the tangent of the lateral force: a creep
+damper and a geometric spring per wheel; :func:`lateral_jacobian_on`).
 """
 
 from __future__ import annotations
@@ -15,13 +16,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from .coupling import Exchange
+from .errors import ConfigError, Problem
 from .loads import MovingLoads
-from .track.participant import LATERAL_JACOBIAN
+from .track.participant import CONTACT_LAW, LATERAL_JACOBIAN
 
 RAIL_STATE = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 VERTICAL = ("rail_z_m", "rail_vz_m_s")
 #: the vehicle's interface Jacobian of its vertical contact force (the track integrates that spring implicitly)
-CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m")
+#: and its Hertz law (the track re-solves a step in which a contact opens or closes)
+CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m", *CONTACT_LAW)
 # ... and of its lateral force (creep damper and geometric spring; ``coupling.lateral_jacobian``):
 # LATERAL_JACOBIAN, the names the track accepts
 
@@ -32,6 +35,10 @@ CONTACT_JACOBIAN = ("contact_stiffness_N_m", "contact_reference_z_m")
 VEHICLE_TRACK_LAGGED_DT_MAX_S = 4.0e-5
 #: Largest master step with the contact Jacobian (the default), measured (docs/vehicle.md).
 VEHICLE_TRACK_DT_MAX_S = 1.0e-4
+#: Largest lateral damper number (:func:`lateral_damper_number`) at which the LAGGED lateral exchange is
+#: used. Measured on a smooth track (docs/vehicle.md, "Lateral exchange stability"): growth starts at 2.1-2.3
+#: with Newmark, ~2.9 with Wilson-theta 1.4; the default scene (2 elements per bay, 300 km/h, 1e-4 s) is 1.71.
+LATERAL_LAGGED_NUMBER_MAX = 1.8
 
 #: vehicle channels recorded per step: output name -> (units, description)
 VEHICLE_CHANNELS = {
@@ -68,11 +75,63 @@ def make_source(scene) -> Source:
     lo, hi = 0.5 * cfg.track.sleeper_spacing_m, (scene.n_sleepers - 0.5) * cfg.track.sleeper_spacing_m
     veh = build_vehicle(scene.resolved["vehicle"], cfg.speed_kmh, name="source", track_length_m=hi - lo)
     back = [Exchange("track", k, "source", k) for k in RAIL_STATE]
-    declared = (CONTACT_JACOBIAN + (LATERAL_JACOBIAN if cfg.coupling.lateral_jacobian else ())
-                if cfg.coupling.contact_jacobian else ())
+    lateral = lateral_jacobian_on(cfg, veh)
+    declared = (CONTACT_JACOBIAN + (LATERAL_JACOBIAN if lateral else ())) if cfg.coupling.contact_jacobian else ()
     jacobian = [Exchange("source", k, "track", k) for k in declared]
     return Source(veh, np.tile([0, 1], veh.n_wheels // 2), True, to_track + jacobian + back, True,
                   iterated=[to_track[1]])
+
+
+def lateral_damper_number(vehicle, track, dt_s: float) -> float:
+    """Creep damper of a wheel against the rail head's element mass, ``c_y dt / (mu_head L_e)``.
+
+    A lagged damper ``c`` on a mass ``m`` integrated implicitly is a fixed-point iteration that diverges
+    when ``c dt / m`` is of order one or more: the lagged lateral exchange grows a gauge-spreading mode
+    there. ``c_y = f22 cos^2(delta0) / V`` is the creep damper at the static load (larger at low speed);
+    ``mu_head = 1 / (1 / (rho A) + h_r^2 / (rho I0))`` the rail head's effective mass per length (lateral
+    bending and torsion), ``L_e`` the element length (spacing / elements per bay).
+
+    Parameters
+    ----------
+    vehicle : VehicleParticipant
+    track : frozen config
+        The scene's ``track`` section.
+    dt_s : float
+        Master step, s.
+
+    Returns
+    -------
+    float
+        The dimensionless number (compare with :data:`LATERAL_LAGGED_NUMBER_MAX`).
+    """
+    model, rail = vehicle.model, track.rail
+    c_y = model.kalker0[1] * np.cos(model.p.contact_angle_rad) ** 2 / model.speed_m_s
+    mu_head = 1.0 / (1.0 / rail.mass_kg_m + rail.shear_centre_below_top_m ** 2 / rail.torsional_inertia_kg_m)
+    return float(c_y * dt_s / (mu_head * track.sleeper_spacing_m / track.elements_per_bay))
+
+
+def lateral_jacobian_on(cfg, vehicle) -> bool:
+    """Whether the track integrates the lateral contact tangent (``coupling.lateral_jacobian``).
+
+    ``null`` (default): on where the lagged lateral exchange is unstable (:func:`lateral_damper_number` above
+    :data:`LATERAL_LAGGED_NUMBER_MAX`). A lagged lateral exchange there (``false``, or no contact Jacobian at
+    all) is refused.
+
+    Raises
+    ------
+    ConfigError
+        If the lateral exchange would be lagged above the limit.
+    """
+    number = lateral_damper_number(vehicle, cfg.track, cfg.dt_s)
+    setting = cfg.coupling.lateral_jacobian
+    on = number > LATERAL_LAGGED_NUMBER_MAX if setting is None else bool(setting)
+    if number > LATERAL_LAGGED_NUMBER_MAX and not (on and cfg.coupling.contact_jacobian):
+        key = "coupling.lateral_jacobian" if cfg.coupling.contact_jacobian else "coupling.contact_jacobian"
+        raise ConfigError([Problem(key, False, (
+            f"the lagged lateral wheel-rail exchange is unstable here: creep damper x dt / rail-head element "
+            f"mass = {number:.3g} > {LATERAL_LAGGED_NUMBER_MAX:g} (measured, docs/vehicle.md); set {key}: true "
+            f"(or null), or use fewer track.elements_per_bay, a smaller dt_s or a higher speed"))])
+    return on
 
 
 def vehicle_dt_max_s(contact_jacobian: bool) -> float:

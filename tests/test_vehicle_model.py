@@ -128,7 +128,8 @@ def test_outputs_shapes_and_save_restore():
     shapes = {"contact_x_m": (8,), "contact_force_N": (8, 3), "wheel_load_N": (8,), "lateral_force_N": (8,),
               "creep_force_N": (8, 2), "carbody_acc_m_s2": (3, 2), "wheelset_y_m": (4,),
               "contact_stiffness_N_m": (8,), "contact_reference_z_m": (8,), "contact_lateral_stiffness_N_m": (8,),
-              "contact_lateral_damping_Ns_m": (8,), "contact_reference_y_m": (8,), "contact_reference_vy_m_s": (8,)}
+              "contact_lateral_damping_Ns_m": (8,), "contact_reference_y_m": (8,), "contact_reference_vy_m_s": (8,),
+              "contact_interpenetration_m": (8,), "contact_hertz_N_m1_5": (8,)}
     # the lateral tangent is computed on first access (not among the items before)
     assert {k: np.shape(out[k]) for k in veh.output_names} == shapes
     assert set(out) | {"contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m"} == set(shapes)
@@ -207,3 +208,18 @@ def test_shipped_vehicle_files(name):
     np.testing.assert_allclose(veh.get_outputs()["wheel_load_N"], p.total_mass_kg * G / 8, rtol=1e-8)
     # ... and is linearly stable at the paper's top speed of 350 km/h (no hunting in the default scenes)
     assert dyn.max_growth_rate(lambda v: VehicleModel(p, v), 350 / 3.6) < 0.0
+
+
+def test_contact_law_outputs_reproduce_the_hertz_force_and_its_tangent():
+    # The contact law handed to the track (issue 14): N_z = A e^1.5 with e the signed vertical interpenetration is
+    # the Hertz share of the wheel load (wheel load - s f2 sin(delta), the creep share; exact, round-off bound
+    # 1e-9 relative), and the Jacobian already handed over is its derivative, k = 1.5 A sqrt(e) (same formula).
+    veh = VehicleParticipant(P, 350.0, Irregularity.from_spectrum("german_low", 500, 2, 80, seed=2), 40.0)
+    veh.initialize()
+    out = veh.get_outputs()
+    e, area = out["contact_interpenetration_m"], out["contact_hertz_N_m1_5"]
+    assert (e > 0).all()
+    _, c = veh.model.forces(veh.q, veh.v, veh.t_s, veh._rail)
+    creep_z = np.tile([1.0, -1.0], 4) * c["f_lat"] * np.sin(c["delta"])
+    np.testing.assert_allclose(area * e**1.5, out["wheel_load_N"] - creep_z, rtol=1e-9)
+    np.testing.assert_allclose(1.5 * area * np.sqrt(e), out["contact_stiffness_N_m"], rtol=1e-9)

@@ -135,3 +135,44 @@ def test_lateral_jacobian_option():
     on = ["coupling.lateral_jacobian=true"]
     assert _force_mismatch(on, lateral=True) < 0.95 * _force_mismatch([], lateral=True)
     assert _force_mismatch(on) < 0.03
+
+
+# Smooth straight track, symmetric coach, contact angle 0: the exact lateral forces are zero (no cone-angle share
+# of the normal load, no spin creep); the only seed is round-off (~1e-14 N at the first step, measured).
+# Newmark is the integrator with the lowest measured growth onset (docs/vehicle.md).
+FLAT_SMOOTH = ["vehicle.irregularity.source=none", "vehicle.parameters.contact_angle_rad=0",
+               "integrator.method=newmark", "duration_s=0.04"]
+
+
+def _peak_lateral_force(overrides) -> float:
+    """Largest |lateral wheel-rail force| of the flat smooth run over its steps, N."""
+    scene = load_scene("configs/vehicle_track.yaml", [*FLAT_SMOOTH, *overrides])
+    sim = Simulation(scene)
+    sim.initialize()
+    peak = 0.0
+    for _ in range(scene.n_steps):
+        sim.scheme.step(scene.cfg.dt_s)
+        peak = max(peak, float(np.abs(sim.source.get_outputs()["lateral_force_N"]).max()))
+    return peak
+
+
+@pytest.mark.parametrize("overrides", [["track.elements_per_bay=2"], ["track.elements_per_bay=4"],
+                                       ["track.elements_per_bay=8"], ["speed_kmh=100"]])
+def test_no_gauge_spreading_on_a_smooth_track(overrides):
+    # Issue 14: with the lateral exchange lagged, a gauge-spreading mode grew from round-off here: over these
+    # 0.04 s to 30 N at 4 and 2e4 N at 8 elements per bay (growth 650 and 1600 1/s) and to 2e4 N at 100 km/h
+    # on 2 (4600 1/s). The default (lateral_jacobian: null) now integrates the lateral tangent where the damper
+    # number exceeds 1.8 (4, 8 elements; 100 km/h) and keeps the lagged exchange at 2 elements, 300 km/h (1.71,
+    # measured decaying). Bound 1e-6 N: the stable runs stay below 1e-8 N (round-off amplified by the sleeper
+    # passing); an unstable mode at the measured rates passes 1e-6 N within 0.025 s.
+    assert _peak_lateral_force(overrides) < 1e-6
+
+
+def test_lagged_lateral_exchange_refused_where_unstable():
+    with pytest.raises(ConfigError, match=r"coupling.lateral_jacobian.*3.43 > 1.8"):
+        Simulation(load_scene("configs/vehicle_track.yaml", [*SHORT, "track.elements_per_bay=4",
+                                                             "coupling.lateral_jacobian=false"]))
+    with pytest.raises(ConfigError, match="coupling.contact_jacobian"):  # no Jacobian at all: lateral lagged too
+        Simulation(load_scene("configs/vehicle_track.yaml", [*SHORT, "track.elements_per_bay=8", "dt_s=4e-5",
+                                                             "coupling.contact_jacobian=false"]))
+    Simulation(load_scene("configs/vehicle_track.yaml", [*SHORT, "coupling.lateral_jacobian=false"]))  # 1.71

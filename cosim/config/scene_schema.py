@@ -119,9 +119,14 @@ COUPLING = Section("coupling", (
     Key("contact_jacobian", bool, True, "-", doc="vehicle scenes: pass the Hertz tangent stiffness with the contact "
                                                  "force so the track integrates the contact spring implicitly "
                                                  "(false: lagged force, stable only at dt_s <= 4e-5 s)"),
-    Key("lateral_jacobian", bool, False, "-", doc="with contact_jacobian: also pass the tangent of the lateral "
-                                                  "contact force (creep damper, geometric spring) so the track "
-                                                  "integrates it implicitly (false: lateral force lagged)"),
+    Key("lateral_jacobian", bool, None, "-", nullable=True,
+        doc="with contact_jacobian: also pass the tangent of the lateral contact force (creep damper, geometric "
+            "spring) so the track integrates it implicitly; null: on where the lagged lateral exchange is "
+            "unstable (creep damper x dt / rail-head element mass > 1.8: fine rail meshes, low speeds); false "
+            "there is refused"),
+    Key("contact_newton", bool, False, "-",
+        doc="with contact_jacobian: the track solves each wheel's Hertz law at the end of every step (Newton, "
+            "~1 re-solve per step); false: only in steps where a contact opens or closes"),
 ), doc="how participants exchange data each step")
 
 OBSERVE = Section("observation", (

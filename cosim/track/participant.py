@@ -22,6 +22,14 @@ Inputs (set before each :meth:`advance`, valid at the END of the step):
     The same for the lateral force at the rail head (default 0): ``f_y -
     k_y (y - y_ref) - c_y (y' - y'_ref)``, a spring-damper integrated
     implicitly in the lateral subsystem.
+``contact_interpenetration_m``, ``contact_hertz_N_m1_5`` (n,)
+    Optional contact law behind the vertical Jacobian (default ``A = 0``:
+    none): the signed vertical interpenetration ``e_ref`` at
+    ``contact_reference_z_m`` and the ``A`` of the Hertz force ``A max(e,
+    0)^1.5``, ``e = e_ref + w - w_ref``. A step in which a contact opens or
+    closes (closed at the reference but pulling the rail at the end, or open
+    at the reference but overlapping at the end) is re-solved: Newton on the
+    Hertz law of those contacts (:meth:`TrackParticipant._resolve_contact_changes`).
 
 Outputs: ``contact_force_applied_N`` (n, 3), the force actually applied at
 the end of the step (with the interface spring at the solved deflection);
@@ -48,6 +56,13 @@ LATERAL_JACOBIAN = ("contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns
                     "contact_reference_vy_m_s")
 
 
+#: optional inputs: the vehicle's Hertz law behind the vertical Jacobian (re-solving steps where a contact opens)
+CONTACT_LAW = ("contact_interpenetration_m", "contact_hertz_N_m1_5")
+#: Newton on the Hertz law stops when each re-solved contact's applied force is within this of the law, N
+CONTACT_LAW_TOL_N = 1.0
+CONTACT_LAW_MAX_ITER = 20
+
+
 class TrackParticipant(Participant):
     """Rails on discrete fasteners over sleepers, ballast and subgrade.
 
@@ -65,10 +80,13 @@ class TrackParticipant(Participant):
         The scene's ``integrator`` section.
     lateral : bool
         Build the lateral–torsional subsystem (only if something loads it).
+    contact_newton : bool
+        With a contact law as input: Newton on every closed contact's Hertz law in every step
+        (``coupling.contact_newton``), not only in steps where a contact opens or closes.
     """
 
     input_names = ("contact_x_m", "contact_force_N", "contact_stiffness_N_m", "contact_reference_z_m",
-                   *LATERAL_JACOBIAN,
+                   *LATERAL_JACOBIAN, *CONTACT_LAW,
                    "dem_reaction_N", "dem_reaction_torque_Nm",
                    "dem_block_force_N", "anchor_z_m", "anchor_vz_m_s")
     output_names = ("contact_force_applied_N", "rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s",
@@ -78,8 +96,10 @@ class TrackParticipant(Participant):
                     "anchor_v_m_s")
 
     def __init__(self, track, ballast_kind, contact_rails, dt_s, integrator, lateral=False, name="track",
-                 sleeper_kind=None, subgrade_kind=None, interface=(0.0, 0.0)):
+                 sleeper_kind=None, subgrade_kind=None, interface=(0.0, 0.0), contact_newton=False):
         super().__init__(name)
+        #: solve every closed contact's Hertz law at the end of the step (not only where a contact opens/closes)
+        self.contact_newton = bool(contact_newton)
         self.layout = Layout(len(ballast_kind), track.sleeper_spacing_m, track.elements_per_bay)
         self.track_cfg = track
         self.contact_rails = np.asarray(contact_rails, dtype=int)
@@ -100,7 +120,7 @@ class TrackParticipant(Participant):
         n = len(self.contact_rails)
         self._inputs = {"contact_x_m": np.zeros(n), "contact_force_N": np.zeros((n, 3)),
                         "contact_stiffness_N_m": np.zeros(n), "contact_reference_z_m": np.zeros(n),
-                        **{k: np.zeros(n) for k in LATERAL_JACOBIAN},
+                        **{k: np.zeros(n) for k in LATERAL_JACOBIAN + CONTACT_LAW},
                         "dem_reaction_N": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_reaction_torque_Nm": np.zeros((len(self.dem_sleepers), 3)),
                         "dem_block_force_N": np.zeros((len(self.dem_sleepers), 2, 2)),
@@ -112,6 +132,8 @@ class TrackParticipant(Participant):
         #: equivalent static support of the DEM sleepers (N/m; 0: they hang on the rails in the static solve)
         self.dem_static_k_N_m = 0.0
         self.dem_static_force_N = np.zeros(len(self.dem_sleepers))
+        #: steps re-solved because a contact opened or closed in them (diagnostic)
+        self.contact_resolves = 0
 
     def _anchor_slice(self, sub) -> slice:
         """Rows of the combined anchor arrays that belong to subsystem ``sub``."""
@@ -232,7 +254,80 @@ class TrackParticipant(Participant):
     def _advance(self, dt_s):
         self._outputs = None
         for sub in self.subsystems:
-            self.integrators[sub.name].step(self._load(sub), self.springs(sub))
+            integ = self.integrators[sub.name]
+            law = sub.name == "vertical" and self._inputs["contact_hertz_N_m1_5"].any()
+            start = integ.get_state() if law else None
+            integ.step(self._load(sub), self.springs(sub))
+            if law:
+                self.contact_resolves += self._resolve_contact_changes(sub, start)
+
+    def _applied_compression(self, w: np.ndarray) -> np.ndarray:
+        """Vertical contact force on the rails at deflections ``w`` (compression +) from the current inputs."""
+        inp = self._inputs
+        return inp["contact_stiffness_N_m"] * (w - inp["contact_reference_z_m"]) - inp["contact_force_N"][:, 2]
+
+    def _contact_law_scaled(self):
+        """Coefficients ``(A', rest)`` of the vertical force law ``A' max(e, 0)^1.5 - rest`` (compression +).
+
+        A closed contact's whole reference force (Hertz and the creep share ``s f2 sin(delta)``, which grows
+        with the normal load) scales with the Hertz force: ``A' = -f_z / e_ref^1.5``, ``rest = 0``; an open one
+        keeps ``A`` and its reference force (zero: no creep without load) as ``rest``.
+        """
+        inp = self._inputs
+        e_ref, f_z = inp["contact_interpenetration_m"], inp["contact_force_N"][:, 2]
+        closed = e_ref > 0
+        area = np.where(closed, -f_z / np.where(closed, e_ref, 1.0) ** 1.5, inp["contact_hertz_N_m1_5"])
+        return area, np.where(closed, 0.0, f_z)
+
+    def _relinearise(self, which: np.ndarray, w: np.ndarray, compression: np.ndarray, k: np.ndarray) -> None:
+        """Replace contacts ``which``'s vertical inputs by the tangent ``k`` of their law about deflection ``w``."""
+        inp = self._inputs
+        force, stiffness, w_ref = (inp[n].copy() for n in ("contact_force_N", "contact_stiffness_N_m",
+                                                             "contact_reference_z_m"))
+        force[which, 2], stiffness[which], w_ref[which] = -compression[which], k[which], w[which]
+        self._set_inputs({"contact_force_N": force, "contact_stiffness_N_m": stiffness, "contact_reference_z_m": w_ref})
+
+    def _resolve_contact_changes(self, sub, start) -> int:
+        """Re-solve the step from ``start`` if a contact opened or closed in it; returns the re-solves.
+
+        A contact changes state when its linearised force pulls the rail (closed at the reference, open at
+        the end) or when it is open at the reference but overlaps at the end of the step; with
+        :attr:`contact_newton` every closed contact is treated so. Those contacts get Newton on their Hertz
+        law (:meth:`_contact_law_scaled`, ``A max(e, 0)^1.5`` with the creep share): relinearised at
+        the last end-of-step deflection and solved again until the applied force is within
+        :data:`CONTACT_LAW_TOL_N` of the law. The law is monotone and convex in ``w``: Newton from the first
+        solve converges (measured: 0.85 re-solves per step with ``contact_newton``). The inputs keep the
+        final linearisation (the outputs use it).
+
+        Parameters
+        ----------
+        sub : Subsystem
+            The vertical subsystem.
+        start : tuple
+            Its integrator's state at the start of the step (:meth:`Integrator.get_state`).
+
+        Returns
+        -------
+        int
+            Number of re-solves (0: no contact changed state).
+        """
+        inp, pts, integ = self._inputs, self.points(sub), self.integrators[sub.name]
+        e_ref, offset = inp["contact_interpenetration_m"].copy(), inp["contact_interpenetration_m"] - \
+            inp["contact_reference_z_m"]
+        area, rest = self._contact_law_scaled()
+        active = np.zeros(len(area), dtype=bool)
+        for n in range(CONTACT_LAW_MAX_ITER + 1):
+            w = pts.bending(integ.u)
+            e = np.maximum(w + offset, 0.0)
+            law = area * e ** 1.5
+            applied, target = self._applied_compression(w), law - rest
+            active |= (area > 0) & ((e_ref <= 0) & (e > 0) | (applied < 0) | (self.contact_newton & (e_ref > 0)))
+            if not (active & (np.abs(target - applied) > CONTACT_LAW_TOL_N)).any() or n == CONTACT_LAW_MAX_ITER:
+                return n
+            self._relinearise(active, w, law - rest, 1.5 * area * np.sqrt(e))
+            integ.set_state(start)
+            integ.step(self._load(sub), self.springs(sub))
+        return n  # pragma: no cover - the loop returns
 
     def _get_outputs(self):
         if self._outputs is None:

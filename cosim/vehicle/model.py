@@ -239,7 +239,8 @@ class VehicleModel:
         dr, delta, flange = self.geometry.evaluate(s * y_rel)
         cd, sd = np.cos(delta), np.sin(delta)
         r = p.wheel_radius_m + dr
-        comp = np.maximum((zr - kin_q[8:16] + self.geometry.lift_m(s * y_rel)) * cd, 0.0)
+        pen = zr - kin_q[8:16] + self.geometry.lift_m(s * y_rel)  # vertical interpenetration, signed
+        comp = np.maximum(pen * cd, 0.0)
         nrm = comp * np.sqrt(comp) * self._hertz_c
         yd, phid, betad, psid = kin_v[:8], kin_v[8:16], kin_v[16:24], kin_v[24:]
         xi_x = -dr / p.wheel_radius_m - (self.ry8 * psid + r * betad) / vel
@@ -258,4 +259,4 @@ class VehicleModel:
         fz = nrm * cd + s * f2 * sd
         k_z = 1.5 * self._hertz_c * np.sqrt(comp) * cd * cd  # d fz / d z_rail of the Hertz term (creep neglected)
         return {"normal": nrm, "fx": f1, "fy": fy, "fz": fz, "mz": mz * cd, "f_lat": f2, "dr": dr, "r": r,
-                "delta": delta, "y_rel": y_rel, "k_z": k_z}
+                "delta": delta, "y_rel": y_rel, "k_z": k_z, "pen": pen, "hertz_a": self._hertz_c * cd ** 2.5}

@@ -27,6 +27,10 @@ end-of-step force in Zhai's explicit method). Likewise for the lateral force:
 (:meth:`VehicleModel.lateral_tangent`), about ``contact_reference_y_m`` and
 ``contact_reference_vy_m_s`` (8,); computed on first access only (four
 extra contact evaluations), so a coupling that does not read them pays nothing.
+``contact_interpenetration_m`` (8,), the signed vertical interpenetration ``e``
+at ``contact_reference_z_m`` (negative: open), and ``contact_hertz_N_m1_5``
+(8,), the ``A`` of the vertical Hertz force ``A max(e, 0)^1.5``: the contact law
+itself, with which a track re-solves a step whose contact opens or closes.
 """
 
 from __future__ import annotations
@@ -45,7 +49,7 @@ INPUTS = ("rail_z_m", "rail_vz_m_s", "rail_y_m", "rail_vy_m_s")
 OUTPUTS = ("contact_x_m", "contact_force_N", "wheel_load_N", "lateral_force_N", "creep_force_N",
            "carbody_acc_m_s2", "wheelset_y_m", "contact_stiffness_N_m", "contact_reference_z_m",
            "contact_lateral_stiffness_N_m", "contact_lateral_damping_Ns_m", "contact_reference_y_m",
-           "contact_reference_vy_m_s")
+           "contact_reference_vy_m_s", "contact_interpenetration_m", "contact_hertz_N_m1_5")
 
 
 class _Outputs(dict):
@@ -212,6 +216,8 @@ class VehicleParticipant(Participant):
             "wheelset_y_m": self.q[[18, 23, 28, 33]].copy(),
             "contact_stiffness_N_m": c["k_z"].copy(),
             "contact_reference_z_m": self._rail["rail_z_m"].copy(),
+            "contact_interpenetration_m": c["pen"].copy(),
+            "contact_hertz_N_m1_5": c["hertz_a"].copy(),
             "contact_reference_y_m": self._rail["rail_y_m"].copy(),
             "contact_reference_vy_m_s": self._rail["rail_vy_m_s"].copy(),
         }, tangent)
