@@ -31,7 +31,9 @@ def test_dem_sleeper_static_load_equals_its_lumped_share():
     # neighbouring blocks have no block under the DEM sleeper to share shear with); the plain series springs
     # (without Zhai's shear coupling) give 12 % less, which shows the check discriminates. The constant load
     # that replaces the spring in the dynamic run keeps the static state in equilibrium (no start transient).
-    scene = load_scene(SMOKE)
+    # Zhai's ballast springs (240 MN/m per side; the smoke scene's calibrated 31 MN/m weakens the shear
+    # coupling's share to 6 %, too close to the 5 % tolerance to discriminate)
+    scene = load_scene(SMOKE, ["track.ballast.kz_N_m=2.4e8"])
     kinds = scene.zone_of_sleeper("ballast")
     j = kinds.index("dem")
     x = (j + 0.5) * scene.cfg.track.sleeper_spacing_m
