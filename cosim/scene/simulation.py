@@ -40,12 +40,14 @@ class Simulation:
                                       cfg.dt_s, cfg.integrator, lateral=src.lateral,
                                       sleeper_kind=scene.zone_of_sleeper("sleeper"),
                                       subgrade_kind=scene.zone_of_sleeper("subgrade"),
-                                      interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0))
+                                      interface=(fdm.interface_k_N_m, fdm.interface_c_Ns_m) if fdm else (0.0, 0.0),
+                                      contact_newton=cfg.coupling.contact_newton)
         self.participants = [self.source, self.track]
         self.exchanges = list(src.exchanges)
         offered = list(src.iterated or [])  # what each partner offers an implicit scheme to iterate on
         dem_parts, dem_ex, dem_iter = make_dem(scene, run_dir or "runs/validate.dem")
-        self.dem = dem_parts[0] if dem_parts else None
+        self.dem = next((p for p in dem_parts if p.name == "dem"), None)
+        self.base = next((p for p in dem_parts if p.name == "base"), None)
         if dem_parts:
             self.track.dem_static_k_N_m = lumped_support_N_m(scene, int(self.track.dem_sleepers[0])) \
                 if len(self.track.dem_sleepers) else 0.0
@@ -63,7 +65,8 @@ class Simulation:
         # coupling.iterate names the set, and the set used is recorded (coupling/iterated)
         self.iterated = choose_iterated(cfg.coupling.iterate, offered + list(dem_iter), dem_iter or offered)
         self.scheme = make_scheme(cfg.coupling, self.participants, self.exchanges, iterated=self.iterated,
-                                  init_order=[p.name for p in dem_parts + fdm_parts])
+                                  init_order=[p.name for p in dem_parts + fdm_parts if p is not self.base]
+                                  + ([self.base.name] if self.base is not None else []))  # the base reads the bed
         self.probes = TrackProbes(self.track, cfg.outputs.observe, cfg.outputs.histories)
         self._check_steps()
 
