@@ -64,3 +64,35 @@ def test_normal_part_is_a_viscoelastic_boundary_along_the_track():
     f = link.get_outputs()["boundary_force_N"]
     assert np.allclose(f[:, 0], -(1.14 * cn * 0.02 + kn * 1e-4), rtol=1e-12)
     assert not f[:, 2].any() and not link.get_outputs()["block_force_N"].any()
+
+
+def test_group_displacement_input_replaces_the_centroid():
+    # With the DEM's own group displacement given, a centroid jump (a stone changing groups moves a 117 kg
+    # group's centroid by ~0.5 mm) makes no force; the same displacement gives the spring totals of the
+    # centroid test, and the third law holds to round-off.
+    link, c0 = _link()
+    jump = c0.copy()
+    jump[3, 2] += 5e-4
+    link.set_inputs({"group_centroid_m": jump, "group_displacement_m": np.zeros((17, 3))})
+    out = link.get_outputs()
+    assert not out["boundary_force_N"].any()
+    dz = -1e-4
+    u = np.zeros((17, 3))
+    u[:, 2] = dz
+    link.set_inputs({"group_displacement_m": u})
+    out = link.get_outputs()
+    total = out["boundary_force_N"][:, 2].sum()
+    assert np.isclose(total, -4 * KW * dz, rtol=1e-12)
+    assert np.isclose(total + out["block_force_N"].sum(), 0.0, atol=1e-9 * abs(total))
+
+
+def test_blocks_are_measured_from_their_static_deflection():
+    # The first block input is the blocks' static deflection (the vehicle's static load): zero force.
+    link = BlockLink(17, KW, CW, 0.05)
+    c0 = np.column_stack([np.zeros(17), np.linspace(-1.5, 1.5, 17), np.full(17, 0.2)])
+    zb0 = np.full(4, -3e-4)
+    link.set_inputs({"group_centroid_m": c0, "group_velocity_m_s": np.zeros((17, 3)),
+                     "block_z_m": zb0, "block_vz_m_s": np.zeros(4)})
+    assert not link.get_outputs()["boundary_force_N"].any()
+    link.set_inputs({"block_z_m": zb0 - 1e-4})
+    assert np.isclose(link.get_outputs()["boundary_force_N"][:, 2].sum(), -4 * KW * 1e-4, rtol=1e-12)
