@@ -15,8 +15,9 @@ run_length_m: 47.25          # the paper's effective running length
 track:
   sleeper_spacing_m: 0.6
   # calibrated from the paper bed: secant 90.8 MN/m per sleeper, seated to 50 kN (bench_bed_stiffness.py),
-  # = 2 x 45 MN/m (Zhai's 240 MN/m per side is 5 times stiffer than this sphere bed)
-  ballast: {kz_N_m: 4.5e7}
+  # = 2 x 45 MN/m (Zhai's 240 MN/m per side is 5.3 times stiffer than this sphere bed); Zhai's block shear
+  # stiffness scales with the same ballast modulus: 78 MN/m x 45/240
+  ballast: {kz_N_m: 4.5e7, shear_k_N_m: 1.46e7}
   length_m: 132.0
   zones:
     - {name: left_transition, sleepers: 50}

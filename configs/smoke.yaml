@@ -8,8 +8,9 @@ dt_s: 1.0e-4
 duration_s: 0.06
 track:
   sleeper_spacing_m: 0.6
-  # calibrated from the smoke bed: secant 62 MN/m per sleeper, seated to 40 kN (bench_bed_stiffness.py)
-  ballast: {kz_N_m: 3.1e7}
+  # calibrated from the smoke bed: secant 62 MN/m per sleeper, seated to 40 kN (bench_bed_stiffness.py), = 2 x
+  # 31 MN/m; Zhai's block shear stiffness scales with the same ballast modulus: 78 MN/m x 31/240
+  ballast: {kz_N_m: 3.1e7, shear_k_N_m: 1.0e7}
   length_m: 12.0
   zones:
     - {name: left, sleepers: 9}
