@@ -55,3 +55,13 @@ def test_state_round_trip():
     base.restore_state(s)
     b = _run(base, 2.0e4, 5)
     np.testing.assert_array_equal(a, b)
+
+
+def test_base_on_an_fdm_subgrade_is_refused_with_the_key():
+    """The base rests on the lumped subgrade springs: a DEM zone over an FDM subgrade must say dem.base: fixed."""
+    from cosim.errors import ConfigError
+    from cosim.scene.load import load_scene
+
+    with pytest.raises(ConfigError) as e:
+        load_scene("configs/smoke.yaml", ["track.zones[1].subgrade=fdm"])
+    assert any(p.key == "track.zones[1].subgrade" and "dem.base: fixed" in p.allowed for p in e.value.problems)
