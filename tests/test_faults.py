@@ -186,11 +186,24 @@ def test_dem_resume_of_partial_run_handles_micro(tmp_path):
 @pytest.mark.liggghts
 @pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install liggghts")
 def test_lost_dem_particles_are_a_run_error(tmp_path):
+    # on a fixed base (on the subgrade springs the 50 MN wheel drives the base out of the box first: next test)
     out = tmp_path / "lost.h5"
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", *SMOKE, "--set", "loads.wheels[0].vertical_N=5e7",
+                        "--set", "dem.base=fixed", "--out", str(out), "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1, r.stderr
+    assert "DEM particles lost" in r.stderr and "at step" in r.stderr
+    assert _status(out) == "failed"
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(not liggghts_available(), reason="LIGGGHTS missing: apt-get install liggghts")
+def test_base_driven_out_of_the_box_is_a_run_error_with_liggghts_message(tmp_path):
+    out = tmp_path / "deep.h5"
     r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", *SMOKE, "--set", "loads.wheels[0].vertical_N=5e7",
                         "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 1, r.stderr
-    assert "DEM particles lost" in r.stderr and "at step" in r.stderr
+    assert "LIGGGHTS: ERROR" in r.stderr and "at step" in r.stderr and "Traceback" not in r.stderr
     assert _status(out) == "failed"
 
 

@@ -33,7 +33,7 @@ def test_dem_sleeper_static_load_equals_its_lumped_share():
     # that replaces the spring in the dynamic run keeps the static state in equilibrium (no start transient).
     # Zhai's ballast springs (240 MN/m per side; the smoke scene's calibrated 31 MN/m weakens the shear
     # coupling's share to 6 %, too close to the 5 % tolerance to discriminate)
-    scene = load_scene(SMOKE, ["track.ballast.kz_N_m=2.4e8"])
+    scene = load_scene(SMOKE, ["track.ballast.kz_N_m=2.4e8", "track.ballast.shear_k_N_m=7.8e7"])
     kinds = scene.zone_of_sleeper("ballast")
     j = kinds.index("dem")
     x = (j + 0.5) * scene.cfg.track.sleeper_spacing_m
