@@ -11,14 +11,16 @@ ballast, here the particles), but the exchange is explicit: the base moves over 
 answers with a force, and a massless base on the bed's stiff contacts (about 1e10 N/m) would be unstable at
 any master step (``k dt / c`` >> 1). A mass ``m`` keeps it stable while ``m > K dt^2 / 4`` for the bed's
 contact stiffness ``K`` on its base; the default (a 0.1 m layer of soil under one bay) is about ten times that.
-The base is integrated exactly in time (average-acceleration Newmark, unconditionally stable on its own).
+The base is integrated with the project's average-acceleration Newmark (unconditionally stable on its own).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
 
 from ..core.participant import Channel, Participant
+from ..numerics.integrators import make_integrator
 
 
 class BedBase(Participant):
@@ -42,27 +44,25 @@ class BedBase(Participant):
 
     def __init__(self, n: int, mass_kg: float, k_N_m: float, c_Ns_m: float, dt_s: float, name: str = "base"):
         super().__init__(name)
-        self.m, self.k, self.c, self.dt = float(mass_kg), float(k_N_m), float(c_Ns_m), float(dt_s)
-        self.z, self.v, self.a = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.dt = float(dt_s)
+        eye = sp.identity(n, format="csr")
+        self.integrator = make_integrator("newmark", mass_kg * eye, c_Ns_m * eye, k_N_m * eye, self.dt)
         self.load = np.zeros(n)
+
+    @property
+    def z(self) -> np.ndarray:
+        """Displacement of each base (m, up +)."""
+        return self.integrator.u
 
     def _set_inputs(self, inputs):
         if "base_load_N" in inputs:
-            self.load = np.asarray(inputs["base_load_N"], dtype=float).reshape(self.z.shape).copy()
+            self.load = np.asarray(inputs["base_load_N"], dtype=float).reshape(self.load.shape).copy()
 
     def _advance(self, dt_s):
-        m, c, k = self.m, self.c, self.k
-        f = -self.load
-        # average-acceleration Newmark (beta 1/4, gamma 1/2)
-        keff = k + 2.0 * c / dt_s + 4.0 * m / dt_s**2
-        rhs = f + m * (4.0 * self.z / dt_s**2 + 4.0 * self.v / dt_s + self.a) + c * (2.0 * self.z / dt_s + self.v)
-        z = rhs / keff
-        v = 2.0 * (z - self.z) / dt_s - self.v
-        self.a = 4.0 * (z - self.z) / dt_s**2 - 4.0 * self.v / dt_s - self.a
-        self.z, self.v = z, v
+        self.integrator.step(-self.load)
 
     def _get_outputs(self):
-        return {"base_z_m": self.z.copy(), "base_vz_m_s": self.v.copy()}
+        return {"base_z_m": self.integrator.u.copy(), "base_vz_m_s": self.integrator.v.copy()}
 
     def record_channels(self) -> list[Channel]:
         """The base's displacement, every recorded step."""
@@ -73,11 +73,11 @@ class BedBase(Participant):
         return {"dem/base_z_m": float(self.z[0])}
 
     def _save_state(self):
-        return {"z": self.z.copy(), "v": self.v.copy(), "a": self.a.copy(), "load": self.load.copy()}
+        return {"integrator": self.integrator.get_state(), "load": self.load.copy()}
 
     def _restore_state(self, state):
-        self.z, self.v, self.a = (np.asarray(state[k], float).copy() for k in ("z", "v", "a"))
+        self.integrator.set_state(state["integrator"])
         self.load = np.asarray(state["load"], float).copy()
 
     def _state_arrays(self):
-        return self.z, self.v, self.a
+        return self.integrator.u, self.integrator.v, self.integrator.a

@@ -52,14 +52,21 @@ def per_atom_forces(group: np.ndarray, boundary: np.ndarray, totals_N: np.ndarra
     return out
 
 
+def weighted_mean(group, n_groups, weights, a) -> np.ndarray:
+    """Per-group weighted mean of the (n, 3) array ``a`` (zero for a group of zero weight)."""
+    w = np.bincount(group, weights=weights, minlength=n_groups)
+    safe = np.where(w > 0, w, 1.0)
+    return np.stack([np.bincount(group, weights=weights * a[:, k], minlength=n_groups) for k in range(3)], 1) \
+        / safe[:, None]
+
+
 def group_stats(group, n_groups, mass, x, v, f) -> dict[str, np.ndarray]:
     """Mass, centroid, velocity and acceleration (sum f / M) of each group."""
     m = np.bincount(group, weights=mass, minlength=n_groups)
     safe = np.where(m > 0, m, 1.0)
 
     def wmean(a):
-        return np.stack([np.bincount(group, weights=mass * a[:, k], minlength=n_groups) for k in range(3)], 1) \
-            / safe[:, None]
+        return weighted_mean(group, n_groups, mass, a)
 
     ftot = np.stack([np.bincount(group, weights=f[:, k], minlength=n_groups) for k in range(3)], 1)
     return {"group_mass_kg": m, "group_centroid_m": wmean(x), "group_velocity_m_s": wmean(v),
