@@ -205,8 +205,7 @@ class CouplingSession:
         out = grp.group_stats(g, self.n_groups, m, xu, v, f)
         d = xu - self._ref[ids]
         skeleton = np.abs(d).max(axis=1) < LOOSE_STONE_M  # a stone that moved this far has left the skeleton
-        out["group_displacement_m"] = grp.group_stats(g, self.n_groups, m * skeleton, d, v, f)[
-            "group_centroid_m"]
+        out["group_displacement_m"] = grp.weighted_mean(g, self.n_groups, m * skeleton, d)
         out["group_count"] = np.bincount(g, minlength=self.n_groups).astype(float)
         return out
 
